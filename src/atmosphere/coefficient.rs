@@ -1,0 +1,112 @@
+//! Spectral scattering and absorption coefficients at a constituent's reference density
+//! (`ρ = 1`), in m⁻¹.
+//!
+//! * `rayleigh`: number density × the Rayleigh cross-section of air in the fit of Bucholtz
+//!   (Appl. Opt. 34, 2765, 1995), `σ = A λ^{−(B + Cλ + D/λ)}` with λ in µm and σ in m²
+//!   (formulas.md §6). The default number density is Loschmidt's at 288.15 K and
+//!   1013.25 hPa, 2.54743e25 m⁻³, which gives 28.7e-6, 11.5e-6 and 4.85e-6 m⁻¹ at 440, 550
+//!   and 680 nm.
+//! * `ozone`: number density × the Serdyuchenko et al. (2014) 233 K cross-section table.
+//! * `angstrom`: `β (λ/λ_ref)^{−α}` (aerosols; α = 0 gives a grey coefficient).
+
+use crate::spectral::table::ozone_cross_section;
+use serde::{Deserialize, Serialize};
+
+/// Number density of standard air at 288.15 K and 1013.25 hPa (m⁻³), Bucholtz's `Ns`.
+pub const STANDARD_AIR_NUMBER_DENSITY: f64 = 2.547_43e25;
+
+fn standard_air() -> f64 {
+    STANDARD_AIR_NUMBER_DENSITY
+}
+fn reference_550() -> f64 {
+    550.0
+}
+
+/// A spectral coefficient at reference density.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum SpectralCoefficient {
+    Rayleigh {
+        #[serde(default = "standard_air")]
+        number_density_m3: f64,
+    },
+    Ozone {
+        number_density_m3: f64,
+    },
+    Angstrom {
+        coefficient_per_m: f64,
+        #[serde(default = "reference_550")]
+        reference_nm: f64,
+        #[serde(default)]
+        exponent: f64,
+    },
+}
+
+impl SpectralCoefficient {
+    /// Coefficient (m⁻¹) at `lambda_nm`.
+    #[inline]
+    pub fn eval(&self, lambda_nm: f64) -> f64 {
+        match *self {
+            SpectralCoefficient::Rayleigh { number_density_m3 } => number_density_m3 * rayleigh_cross_section(lambda_nm),
+            SpectralCoefficient::Ozone { number_density_m3 } => number_density_m3 * ozone_cross_section(lambda_nm),
+            SpectralCoefficient::Angstrom { coefficient_per_m, reference_nm, exponent } => {
+                coefficient_per_m * (lambda_nm / reference_nm).powf(-exponent)
+            }
+        }
+    }
+
+    /// Checks the parameters; the message names the field, its value and what is allowed.
+    pub fn validate(&self) -> Result<(), String> {
+        let (name, v) = match *self {
+            SpectralCoefficient::Rayleigh { number_density_m3 } | SpectralCoefficient::Ozone { number_density_m3 } => {
+                ("number_density_m3", number_density_m3)
+            }
+            SpectralCoefficient::Angstrom { coefficient_per_m, reference_nm, .. } => {
+                if !(reference_nm > 0.0) {
+                    return Err(format!("reference_nm = {reference_nm}: must be a positive wavelength in nm"));
+                }
+                ("coefficient_per_m", coefficient_per_m)
+            }
+        };
+        if !(v >= 0.0 && v.is_finite()) {
+            return Err(format!("{name} = {v}: must be a finite number ≥ 0"));
+        }
+        Ok(())
+    }
+}
+
+/// Rayleigh scattering cross-section of air (m²), Bucholtz (1995) fit.
+pub fn rayleigh_cross_section(lambda_nm: f64) -> f64 {
+    let l = lambda_nm * 1e-3;
+    let (a, b, c, d) = if l < 0.5 {
+        (3.01577e-32, 3.55212, 1.35579, 0.11563)
+    } else {
+        (4.01061e-32, 3.99668, 1.10298e-3, 2.71393e-2)
+    };
+    a * l.powf(-(b + c * l + d / l))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rayleigh_sea_level_matches_bucholtz() {
+        let air = SpectralCoefficient::Rayleigh { number_density_m3: STANDARD_AIR_NUMBER_DENSITY };
+        for (l, want) in [(440.0, 28.7e-6), (550.0, 11.5e-6), (680.0, 4.85e-6)] {
+            let got = air.eval(l);
+            assert!((got / want - 1.0).abs() < 0.01, "β({l}) = {got:e}, Bucholtz {want:e}");
+        }
+    }
+
+    #[test]
+    fn angstrom_and_ozone() {
+        let a = SpectralCoefficient::Angstrom { coefficient_per_m: 2e-5, reference_nm: 550.0, exponent: 1.0 };
+        assert!((a.eval(275.0 * 2.0) - 2e-5).abs() < 1e-20);
+        assert!((a.eval(1100.0) - 1e-5).abs() < 1e-18);
+        // Bruneton 2017: 5.374e18 m⁻³ × σ(550) ≈ 1.881e-6 m⁻¹ (formulas.md §6).
+        let o = SpectralCoefficient::Ozone { number_density_m3: 5.374e18 };
+        assert!((o.eval(555.0) / 1.881e-6 - 1.0).abs() < 0.05, "{}", o.eval(555.0));
+        assert!(SpectralCoefficient::Ozone { number_density_m3: -1.0 }.validate().unwrap_err().contains("number_density_m3"));
+    }
+}

@@ -1,0 +1,262 @@
+//! The analytic spherical atmosphere: a planet of radius `R`, a top of atmosphere, and any
+//! number of constituents, each with a density profile, spectral scattering and absorption
+//! coefficients at reference density, and a phase function.
+//!
+//! The atmosphere answers "what is here?": coefficients at a point, the optical depth of a ray
+//! segment for the path's wavelengths, and the inverse (the distance at which a given optical
+//! depth is reached). It knows nothing about sampling. Optical depth is
+//! `τ(λ) = Σ_c σ_t,c(λ) · ∫ρ_c ds`: each constituent's column is computed once per segment and
+//! shared by all wavelengths.
+
+pub mod chapman;
+pub mod coefficient;
+pub mod density;
+
+pub use coefficient::SpectralCoefficient;
+pub use density::DensityProfile;
+
+use crate::math::Ray;
+use crate::phase::PhaseFunction;
+use crate::spectral::{SampledSpectrum, SampledWavelengths};
+use density::radius_mu;
+
+/// Most constituents an atmosphere may have (fixed-size arrays keep the hot path allocation-free).
+pub const MAX_CONSTITUENTS: usize = 8;
+
+/// One species or layer of the atmosphere.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constituent {
+    pub name: String,
+    pub profile: DensityProfile,
+    pub scattering: Option<SpectralCoefficient>,
+    pub absorption: Option<SpectralCoefficient>,
+    pub phase: PhaseFunction,
+}
+
+/// The atmosphere of a planet. Radii in metres from the planet centre.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Atmosphere {
+    /// Radius of the ground (m).
+    pub planet_radius: f64,
+    /// Radius of the top of the atmosphere (m); nothing scatters above it.
+    pub top_radius: f64,
+    pub constituents: Vec<Constituent>,
+}
+
+/// Per-constituent coefficients at reference density for one set of wavelengths.
+#[derive(Clone, Copy, Debug)]
+pub struct Coefficients {
+    pub count: usize,
+    pub sigma_s: [SampledSpectrum; MAX_CONSTITUENTS],
+    pub sigma_t: [SampledSpectrum; MAX_CONSTITUENTS],
+}
+
+/// Per-constituent columns `∫ρ ds` (m) of one segment.
+pub type Columns = [f64; MAX_CONSTITUENTS];
+
+impl Atmosphere {
+    /// Checks the whole atmosphere; messages name the constituent and field.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.planet_radius > 0.0 && self.planet_radius.is_finite()) {
+            return Err(format!("planet radius = {} m: must be a positive finite number", self.planet_radius));
+        }
+        if !(self.top_radius > self.planet_radius && self.top_radius.is_finite()) {
+            return Err(format!(
+                "top of atmosphere = {} m above the ground: must be positive and finite",
+                self.top_radius - self.planet_radius
+            ));
+        }
+        if self.constituents.len() > MAX_CONSTITUENTS {
+            return Err(format!("{} constituents: at most {MAX_CONSTITUENTS} are allowed", self.constituents.len()));
+        }
+        for (i, c) in self.constituents.iter().enumerate() {
+            let at = |e: String| format!("constituent {i} ({}): {e}", c.name);
+            c.profile.validate().map_err(at)?;
+            if let Some(s) = &c.scattering {
+                s.validate().map_err(|e| at(format!("scattering: {e}")))?;
+            }
+            if let Some(a) = &c.absorption {
+                a.validate().map_err(|e| at(format!("absorption: {e}")))?;
+            }
+            c.phase.validate().map_err(|e| at(format!("phase: {e}")))?;
+        }
+        Ok(())
+    }
+
+    /// Coefficients at reference density of every constituent at the wavelengths `wl`.
+    pub fn coefficients(&self, wl: &SampledWavelengths) -> Coefficients {
+        let mut c = Coefficients {
+            count: self.constituents.len(),
+            sigma_s: [SampledSpectrum::zero(); MAX_CONSTITUENTS],
+            sigma_t: [SampledSpectrum::zero(); MAX_CONSTITUENTS],
+        };
+        for (i, k) in self.constituents.iter().enumerate() {
+            let s = k.scattering.map_or(SampledSpectrum::zero(), |s| wl.eval(|l| s.eval(l)));
+            let a = k.absorption.map_or(SampledSpectrum::zero(), |a| wl.eval(|l| a.eval(l)));
+            c.sigma_s[i] = s;
+            c.sigma_t[i] = s + a;
+        }
+        c
+    }
+
+    /// Relative densities of every constituent at radius `r`.
+    #[inline]
+    pub fn densities(&self, r: f64) -> Columns {
+        let mut d = [0.0; MAX_CONSTITUENTS];
+        let h = r - self.planet_radius;
+        if r > self.top_radius {
+            return d;
+        }
+        for (i, c) in self.constituents.iter().enumerate() {
+            d[i] = c.profile.density(h);
+        }
+        d
+    }
+
+    /// Scattering and extinction coefficients (m⁻¹) at radius `r`.
+    #[inline]
+    pub fn sigma_at(&self, r: f64, k: &Coefficients) -> (SampledSpectrum, SampledSpectrum) {
+        let d = self.densities(r);
+        let mut s = SampledSpectrum::zero();
+        let mut t = SampledSpectrum::zero();
+        for i in 0..k.count {
+            s += k.sigma_s[i] * d[i];
+            t += k.sigma_t[i] * d[i];
+        }
+        (s, t)
+    }
+
+    /// Columns of every constituent over `[0, len]` of a ray from radius `r0` with zenith
+    /// cosine `mu0`. Callers keep the segment inside the atmosphere (above the ground and below
+    /// the top); constituents clip to their own altitude ranges.
+    #[inline]
+    pub fn columns_r_mu(&self, r0: f64, mu0: f64, len: f64) -> Columns {
+        let mut col = [0.0; MAX_CONSTITUENTS];
+        for (i, c) in self.constituents.iter().enumerate() {
+            col[i] = c.profile.column(r0, mu0, len, self.planet_radius);
+        }
+        col
+    }
+
+    /// Columns over the segment `[t0, t1]` of `ray` (the ray is re-based at `t0`).
+    pub fn columns(&self, ray: &Ray, t0: f64, t1: f64) -> Columns {
+        let (r0, mu0) = ray.origin_radius_mu();
+        let (ra, mua) = radius_mu(r0, mu0, t0);
+        self.columns_r_mu(ra, mua, t1 - t0)
+    }
+
+    /// Optical depth at the wavelengths of `k` from columns.
+    #[inline]
+    pub fn tau_from_columns(col: &Columns, k: &Coefficients) -> SampledSpectrum {
+        let mut tau = SampledSpectrum::zero();
+        for i in 0..k.count {
+            tau += k.sigma_t[i] * col[i];
+        }
+        tau
+    }
+
+    /// Optical depth of `[t0, t1]` along `ray` at the wavelengths of `k`.
+    pub fn optical_depth(&self, ray: &Ray, t0: f64, t1: f64, k: &Coefficients) -> SampledSpectrum {
+        let tau = Self::tau_from_columns(&self.columns(ray, t0, t1), k);
+        debug_assert!(tau.is_finite() && tau.0.iter().all(|&t| t >= 0.0), "bad optical depth {tau:?}");
+        tau
+    }
+
+    /// The distance `t ∈ [t0, t1]` along `ray` at which the optical depth from `t0`, weighted
+    /// per constituent by `weights` (usually `σ_t,c` at the hero wavelength), reaches `tau`.
+    /// `None` when `tau` exceeds the segment's optical depth (or is not finite).
+    pub fn invert(&self, ray: &Ray, t0: f64, t1: f64, tau: f64, weights: &[f64; MAX_CONSTITUENTS]) -> Option<f64> {
+        let (r0, mu0) = ray.origin_radius_mu();
+        let (ra, mua) = radius_mu(r0, mu0, t0);
+        self.invert_r_mu(ra, mua, t1 - t0, tau, weights).map(|s| t0 + s)
+    }
+
+    /// [`Atmosphere::invert`] for a ray from radius `r0`, zenith cosine `mu0`, over `[0, len]`.
+    ///
+    /// Safeguarded Newton iteration on `f(s) = τ(0, s) − τ*` with `f' = σ_t(s) > 0`
+    /// (formulas.md §2.3): the bracket `[lo, hi]` with `f(lo) < 0 ≤ f(hi)` is kept, and any
+    /// step leaving it is replaced by bisection. The first guess uses the local extinction,
+    /// exact for small `τ*`. Converges to `|f| ≤ 1e-13 τ*` (or the bracket reaching float
+    /// resolution), so `τ(0, s(τ*)) = τ*` to about 1e-13 relative.
+    pub fn invert_r_mu(&self, r0: f64, mu0: f64, len: f64, tau: f64, weights: &[f64; MAX_CONSTITUENTS]) -> Option<f64> {
+        if !(tau >= 0.0 && tau.is_finite()) || !(len >= 0.0) {
+            return None;
+        }
+        let n = self.constituents.len();
+        let weighted = |col: &Columns| (0..n).map(|i| weights[i] * col[i]).sum::<f64>();
+        let sigma = |s: f64| {
+            let (r, _) = radius_mu(r0, mu0, s);
+            let d = self.densities(r);
+            (0..n).map(|i| weights[i] * d[i]).sum::<f64>()
+        };
+        let total = weighted(&self.columns_r_mu(r0, mu0, len));
+        if tau > total {
+            return None;
+        }
+        if tau == 0.0 {
+            return Some(0.0);
+        }
+        if tau == total {
+            return Some(len);
+        }
+        let (mut lo, mut hi) = (0.0f64, len);
+        let s0 = sigma(0.0);
+        let mut s = if s0 > 0.0 { tau / s0 } else { len * tau / total };
+        if !(s > lo && s < hi) {
+            s = len * tau / total;
+        }
+        for _ in 0..200 {
+            let f = weighted(&self.columns_r_mu(r0, mu0, s)) - tau;
+            if f.abs() <= 1e-13 * tau {
+                return Some(s);
+            }
+            if f < 0.0 {
+                lo = s;
+            } else {
+                hi = s;
+            }
+            if hi - lo <= 2.0 * f64::EPSILON * hi {
+                return Some(0.5 * (lo + hi));
+            }
+            let d = sigma(s);
+            let next = s - f / d;
+            s = if d > 0.0 && next > lo && next < hi { next } else { 0.5 * (lo + hi) };
+        }
+        Some(s)
+    }
+
+    /// The atmospheric interval `[l1, l2]` of a ray: where it is inside the top sphere and
+    /// before it hits the ground, clipped to `t ≥ 0`. Also reports whether the ray ends on the
+    /// ground. `None` if the ray never enters the atmosphere.
+    pub fn interval(&self, ray: &Ray) -> Option<AtmosphereInterval> {
+        let (r0, mu0) = ray.origin_radius_mu();
+        let (a, b) = crate::math::sphere::intersect_sphere_r_mu(r0, mu0, self.top_radius)?;
+        let (mut l1, mut l2) = (a.max(0.0), b);
+        let mut hits_ground = false;
+        if let Some((g0, _)) = crate::math::sphere::intersect_sphere_r_mu(r0, mu0, self.planet_radius)
+            && g0 >= 0.0
+            && g0 < l2
+        {
+            l2 = g0;
+            hits_ground = true;
+        }
+        if r0 < self.planet_radius {
+            // Inside the planet: nothing is visible.
+            return None;
+        }
+        l1 = l1.min(l2);
+        (l2 > l1).then_some(AtmosphereInterval { t0: l1, t1: l2, hits_ground })
+    }
+}
+
+/// Where a ray is inside the atmosphere.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AtmosphereInterval {
+    pub t0: f64,
+    pub t1: f64,
+    /// The ray ends on the ground at `t1` (otherwise it leaves to space).
+    pub hits_ground: bool,
+}
+
+#[cfg(test)]
+mod tests;

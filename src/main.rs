@@ -1,0 +1,3 @@
+fn main() {
+    println!("dusk {}", env!("CARGO_PKG_VERSION"));
+}

@@ -1,0 +1,15 @@
+//! Double-precision geometry at planetary scale.
+//!
+//! Everything here works in metres, with positions relative to the planet centre
+//! (an `f32` ulp at Earth's radius is about 0.5 m, so no `f32` appears).
+
+pub mod cylinder;
+pub mod float;
+pub mod frame;
+pub mod quadrature;
+pub mod ray;
+pub mod special;
+pub mod sphere;
+
+pub use glam::DVec3;
+pub use ray::Ray;
