@@ -9,6 +9,12 @@
 //! [`phase`] (phase functions), [`atmosphere`] (analytic optical depth and its inverse),
 //! [`light`] (the star). SI units throughout; wavelengths in nm.
 
+// Comparisons like `!(x > 0.0)` are deliberate: they reject NaN along with the out-of-range
+// values. Index loops over the parallel fixed-size per-constituent arrays read more plainly
+// than zipped iterators, and tabulated constants keep the digits of their sources.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool, clippy::needless_range_loop)]
+#![allow(clippy::excessive_precision)]
+
 pub mod atmosphere;
 pub mod light;
 pub mod math;

@@ -20,21 +20,22 @@
 //! continuous and increasing in the segment's length, and accurate to machine precision for
 //! short segments.
 //!
-//! **Accuracy** (measured by `tests::chapman_accuracy_table`, against adaptive quadrature):
-//! at R = 6371 km, worst relative error over ground-up, horizontal, grazing, periapsis and
-//! space rays is about 2e-7 for H = 8.5 km and 3e-8 for H = 1.2 km; for large scale heights the
-//! asymptotic expansion degrades: about 3e-5 at H = 100 km (z ≈ 64) and 1e-3 at H = 1000 km.
-//! Layers with `z < CHAPMAN_MIN_Z` are therefore integrated numerically instead (see
-//! [`exponential_column`]).
+//! **Accuracy** of the Chapman approximation itself, measured by
+//! `tests::chapman_accuracy_table` against adaptive quadrature (worst over zenith cosines
+//! 1 … −0.2 from 1 km altitude, R = 6371 km): 1.1e-8 for H = 1.2 km, 5.6e-7 for H = 8.5 km,
+//! 2.0e-6 for 16 km, 6.8e-6 for 30 km, 7.0e-5 for 100 km and 4.4e-3 for 1000 km: the
+//! expansion is asymptotic in `z = r/H` and weakens for broad layers. Layers with
+//! `z < CHAPMAN_MIN_Z` (H above about 12.7 km at Earth's radius) are therefore integrated by
+//! composite Gauss-Legendre quadrature instead, accurate to better than 1e-10.
 
 use crate::math::float::safe_sqrt;
 use crate::math::quadrature::gauss_legendre_7;
 use crate::math::special::erfcx;
 use std::f64::consts::PI;
 
-/// Below this `z = r_ref/H` (H > 32 km at Earth's radius) the Chapman approximation is
-/// replaced by composite Gauss-Legendre quadrature, which keeps 1e-10 accuracy.
-pub const CHAPMAN_MIN_Z: f64 = 200.0;
+/// Below this `z = r_ref/H` (H > 12.7 km at Earth's radius), where the Chapman approximation's
+/// error would exceed about 1e-6, composite Gauss-Legendre quadrature is used instead.
+pub const CHAPMAN_MIN_Z: f64 = 500.0;
 
 /// Upper-hemisphere Chapman function `C_u(z, μ)`, `μ ∈ [0, 1]`.
 #[inline]
@@ -43,7 +44,8 @@ fn chapman_upper(z: f64, mu: f64) -> f64 {
     let p = 1.0 + s;
     let sz = z.sqrt();
     let x = sz * mu / p.sqrt();
-    (mu / p) * (1.0 - 0.5 / p) + (PI / p).sqrt() * erfcx(x) * (sz * (s - 0.5 + 1.0 / p) + (2.0 * p - 1.0) / (4.0 * p * sz))
+    (mu / p) * (1.0 - 0.5 / p)
+        + (PI / p).sqrt() * erfcx(x) * (sz * (s - 0.5 + 1.0 / p) + (2.0 * p - 1.0) / (4.0 * p * sz))
 }
 
 /// Horizontal Chapman function, `C_u(z, 0)` (see the module notes).
@@ -139,7 +141,14 @@ fn quadrature_column(r0: f64, mu0: f64, len: f64, r_ref: f64, h: f64) -> f64 {
         let n = ((b - a) / (0.5 * h)).ceil().max(1.0) as usize;
         let step = (b - a) / n as f64;
         for i in 0..n {
-            total += gl7_column(r0, mu0, a + i as f64 * step, a + (i + 1) as f64 * step, r_ref, h);
+            total += gl7_column(
+                r0,
+                mu0,
+                a + i as f64 * step,
+                a + (i + 1) as f64 * step,
+                r_ref,
+                h,
+            );
         }
     };
     if tp > 0.0 && tp < len {
@@ -176,7 +185,12 @@ pub(crate) mod tests {
         let rt = R + top;
         let to_top = |r0: f64, mu0: f64| intersect_sphere_r_mu(r0, mu0, rt).unwrap().1;
         let mut v = Vec::new();
-        for (name, mu) in [("ground up", 1.0), ("ground 45°", 0.7071), ("ground sideways", 0.1), ("ground horizon", 0.0)] {
+        for (name, mu) in [
+            ("ground up", 1.0),
+            ("ground 45°", std::f64::consts::FRAC_1_SQRT_2),
+            ("ground sideways", 0.1),
+            ("ground horizon", 0.0),
+        ] {
             v.push((name, R + 1.0, mu, to_top(R + 1.0, mu)));
         }
         // Grazing: from 5 km, looking down just enough to skim 10 m above the ground.
@@ -196,7 +210,10 @@ pub(crate) mod tests {
         // From space to the ground.
         // Shallow: aimed so the line passes 100 km inside the planet's radius.
         let mu_shallow = -(1.0 - ((R - 100_000.0) / rt).powi(2)).sqrt();
-        for (name, mu) in [("space to ground, steep", -0.9), ("space to ground, shallow", mu_shallow)] {
+        for (name, mu) in [
+            ("space to ground, steep", -0.9),
+            ("space to ground, shallow", mu_shallow),
+        ] {
             let len = intersect_sphere_r_mu(rt, mu, R).unwrap().0;
             v.push((name, rt, mu, len));
         }
@@ -214,7 +231,10 @@ pub(crate) mod tests {
             let want = reference_column(r0, mu0, len, R, h);
             let err = (got - want).abs() / want.max(1e-300);
             assert!(got.is_finite() && got >= 0.0, "{name}: {got}");
-            assert!(err < 1e-5 || (got - want).abs() < 1e-9, "H = {h}: {name}: got {got}, want {want} (rel {err:.2e})");
+            assert!(
+                err < 1e-5 || (got - want).abs() < 1e-9,
+                "H = {h}: {name}: got {got}, want {want} (rel {err:.2e})"
+            );
             worst = worst.max(err);
         }
         worst

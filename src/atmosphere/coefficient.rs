@@ -47,23 +47,36 @@ impl SpectralCoefficient {
     #[inline]
     pub fn eval(&self, lambda_nm: f64) -> f64 {
         match *self {
-            SpectralCoefficient::Rayleigh { number_density_m3 } => number_density_m3 * rayleigh_cross_section(lambda_nm),
-            SpectralCoefficient::Ozone { number_density_m3 } => number_density_m3 * ozone_cross_section(lambda_nm),
-            SpectralCoefficient::Angstrom { coefficient_per_m, reference_nm, exponent } => {
-                coefficient_per_m * (lambda_nm / reference_nm).powf(-exponent)
+            SpectralCoefficient::Rayleigh { number_density_m3 } => {
+                number_density_m3 * rayleigh_cross_section(lambda_nm)
             }
+            SpectralCoefficient::Ozone { number_density_m3 } => {
+                number_density_m3 * ozone_cross_section(lambda_nm)
+            }
+            SpectralCoefficient::Angstrom {
+                coefficient_per_m,
+                reference_nm,
+                exponent,
+            } => coefficient_per_m * (lambda_nm / reference_nm).powf(-exponent),
         }
     }
 
     /// Checks the parameters; the message names the field, its value and what is allowed.
     pub fn validate(&self) -> Result<(), String> {
         let (name, v) = match *self {
-            SpectralCoefficient::Rayleigh { number_density_m3 } | SpectralCoefficient::Ozone { number_density_m3 } => {
+            SpectralCoefficient::Rayleigh { number_density_m3 }
+            | SpectralCoefficient::Ozone { number_density_m3 } => {
                 ("number_density_m3", number_density_m3)
             }
-            SpectralCoefficient::Angstrom { coefficient_per_m, reference_nm, .. } => {
+            SpectralCoefficient::Angstrom {
+                coefficient_per_m,
+                reference_nm,
+                ..
+            } => {
                 if !(reference_nm > 0.0) {
-                    return Err(format!("reference_nm = {reference_nm}: must be a positive wavelength in nm"));
+                    return Err(format!(
+                        "reference_nm = {reference_nm}: must be a positive wavelength in nm"
+                    ));
                 }
                 ("coefficient_per_m", coefficient_per_m)
             }
@@ -92,21 +105,43 @@ mod tests {
 
     #[test]
     fn rayleigh_sea_level_matches_bucholtz() {
-        let air = SpectralCoefficient::Rayleigh { number_density_m3: STANDARD_AIR_NUMBER_DENSITY };
+        let air = SpectralCoefficient::Rayleigh {
+            number_density_m3: STANDARD_AIR_NUMBER_DENSITY,
+        };
         for (l, want) in [(440.0, 28.7e-6), (550.0, 11.5e-6), (680.0, 4.85e-6)] {
             let got = air.eval(l);
-            assert!((got / want - 1.0).abs() < 0.01, "β({l}) = {got:e}, Bucholtz {want:e}");
+            assert!(
+                (got / want - 1.0).abs() < 0.01,
+                "β({l}) = {got:e}, Bucholtz {want:e}"
+            );
         }
     }
 
     #[test]
     fn angstrom_and_ozone() {
-        let a = SpectralCoefficient::Angstrom { coefficient_per_m: 2e-5, reference_nm: 550.0, exponent: 1.0 };
+        let a = SpectralCoefficient::Angstrom {
+            coefficient_per_m: 2e-5,
+            reference_nm: 550.0,
+            exponent: 1.0,
+        };
         assert!((a.eval(275.0 * 2.0) - 2e-5).abs() < 1e-20);
         assert!((a.eval(1100.0) - 1e-5).abs() < 1e-18);
         // Bruneton 2017: 5.374e18 m⁻³ × σ(550) ≈ 1.881e-6 m⁻¹ (formulas.md §6).
-        let o = SpectralCoefficient::Ozone { number_density_m3: 5.374e18 };
-        assert!((o.eval(555.0) / 1.881e-6 - 1.0).abs() < 0.05, "{}", o.eval(555.0));
-        assert!(SpectralCoefficient::Ozone { number_density_m3: -1.0 }.validate().unwrap_err().contains("number_density_m3"));
+        let o = SpectralCoefficient::Ozone {
+            number_density_m3: 5.374e18,
+        };
+        assert!(
+            (o.eval(555.0) / 1.881e-6 - 1.0).abs() < 0.05,
+            "{}",
+            o.eval(555.0)
+        );
+        assert!(
+            SpectralCoefficient::Ozone {
+                number_density_m3: -1.0
+            }
+            .validate()
+            .unwrap_err()
+            .contains("number_density_m3")
+        );
     }
 }

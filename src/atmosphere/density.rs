@@ -59,9 +59,16 @@ impl DensityProfile {
     /// Checks the parameters; the message names the field, its value and what is allowed.
     pub fn validate(&self) -> Result<(), String> {
         match *self {
-            DensityProfile::Exponential { scale_height_m, bottom_altitude_m, top_altitude_m, .. } => {
+            DensityProfile::Exponential {
+                scale_height_m,
+                bottom_altitude_m,
+                top_altitude_m,
+                ..
+            } => {
                 if !(scale_height_m > 0.0 && scale_height_m.is_finite()) {
-                    return Err(format!("scale_height_m = {scale_height_m}: must be a positive number of metres"));
+                    return Err(format!(
+                        "scale_height_m = {scale_height_m}: must be a positive number of metres"
+                    ));
                 }
                 if !(bottom_altitude_m < top_altitude_m) {
                     return Err(format!(
@@ -69,15 +76,24 @@ impl DensityProfile {
                     ));
                 }
             }
-            DensityProfile::Constant { bottom_altitude_m, top_altitude_m } => {
+            DensityProfile::Constant {
+                bottom_altitude_m,
+                top_altitude_m,
+            } => {
                 if !(bottom_altitude_m < top_altitude_m) || !top_altitude_m.is_finite() {
                     return Err(format!(
                         "bottom_altitude_m = {bottom_altitude_m} must be below a finite top_altitude_m = {top_altitude_m}"
                     ));
                 }
             }
-            DensityProfile::Tent { bottom_altitude_m, peak_altitude_m, top_altitude_m } => {
-                if !(bottom_altitude_m < peak_altitude_m && peak_altitude_m < top_altitude_m) || !top_altitude_m.is_finite() {
+            DensityProfile::Tent {
+                bottom_altitude_m,
+                peak_altitude_m,
+                top_altitude_m,
+            } => {
+                if !(bottom_altitude_m < peak_altitude_m && peak_altitude_m < top_altitude_m)
+                    || !top_altitude_m.is_finite()
+                {
                     return Err(format!(
                         "need bottom_altitude_m < peak_altitude_m < top_altitude_m, got {bottom_altitude_m}, {peak_altitude_m}, {top_altitude_m}"
                     ));
@@ -90,9 +106,20 @@ impl DensityProfile {
     /// Altitude range (m) where the density can be non-zero.
     pub fn altitude_range(&self) -> (f64, f64) {
         match *self {
-            DensityProfile::Exponential { bottom_altitude_m, top_altitude_m, .. }
-            | DensityProfile::Constant { bottom_altitude_m, top_altitude_m }
-            | DensityProfile::Tent { bottom_altitude_m, top_altitude_m, .. } => (bottom_altitude_m, top_altitude_m),
+            DensityProfile::Exponential {
+                bottom_altitude_m,
+                top_altitude_m,
+                ..
+            }
+            | DensityProfile::Constant {
+                bottom_altitude_m,
+                top_altitude_m,
+            }
+            | DensityProfile::Tent {
+                bottom_altitude_m,
+                top_altitude_m,
+                ..
+            } => (bottom_altitude_m, top_altitude_m),
         }
     }
 
@@ -104,12 +131,22 @@ impl DensityProfile {
             return 0.0;
         }
         match *self {
-            DensityProfile::Exponential { scale_height_m, reference_altitude_m, .. } => {
-                (-(h - reference_altitude_m) / scale_height_m).exp()
-            }
+            DensityProfile::Exponential {
+                scale_height_m,
+                reference_altitude_m,
+                ..
+            } => (-(h - reference_altitude_m) / scale_height_m).exp(),
             DensityProfile::Constant { .. } => 1.0,
-            DensityProfile::Tent { bottom_altitude_m: b, peak_altitude_m: p, top_altitude_m: t } => {
-                if h <= p { (h - b) / (p - b) } else { (t - h) / (t - p) }
+            DensityProfile::Tent {
+                bottom_altitude_m: b,
+                peak_altitude_m: p,
+                top_altitude_m: t,
+            } => {
+                if h <= p {
+                    (h - b) / (p - b)
+                } else {
+                    (t - h) / (t - p)
+                }
             }
         }
     }
@@ -125,15 +162,25 @@ impl DensityProfile {
         let mut total = 0.0;
         for &(a, b) in &pieces[..n] {
             total += match *self {
-                DensityProfile::Exponential { scale_height_m, reference_altitude_m, .. } => {
+                DensityProfile::Exponential {
+                    scale_height_m,
+                    reference_altitude_m,
+                    ..
+                } => {
                     // Re-base the ray at the piece's start so the column formula sees [0, b − a].
                     let (ra, mua) = radius_mu(r0, mu0, a);
-                    exponential_column(ra, mua, b - a, planet_r + reference_altitude_m, scale_height_m)
+                    exponential_column(
+                        ra,
+                        mua,
+                        b - a,
+                        planet_r + reference_altitude_m,
+                        scale_height_m,
+                    )
                 }
                 DensityProfile::Constant { .. } => b - a,
-                DensityProfile::Tent { peak_altitude_m, .. } => {
-                    self.tent_column(r0, mu0, a, b, planet_r, planet_r + peak_altitude_m)
-                }
+                DensityProfile::Tent {
+                    peak_altitude_m, ..
+                } => self.tent_column(r0, mu0, a, b, planet_r, planet_r + peak_altitude_m),
             };
         }
         total
@@ -203,15 +250,28 @@ mod tests {
         (0..n)
             .map(|i| {
                 let (a, b) = (len * i as f64 / n as f64, len * (i + 1) as f64 / n as f64);
-                integrate(|t| p.density(radius_mu(r0, mu0, t).0 - R), a, b, 1e-12, 1e-14)
+                integrate(
+                    |t| p.density(radius_mu(r0, mu0, t).0 - R),
+                    a,
+                    b,
+                    1e-12,
+                    1e-14,
+                )
             })
             .sum()
     }
 
     #[test]
     fn tent_and_constant_columns_match_quadrature() {
-        let tent = DensityProfile::Tent { bottom_altitude_m: 10_000.0, peak_altitude_m: 25_000.0, top_altitude_m: 40_000.0 };
-        let slab = DensityProfile::Constant { bottom_altitude_m: 0.0, top_altitude_m: 2_000_000.0 };
+        let tent = DensityProfile::Tent {
+            bottom_altitude_m: 10_000.0,
+            peak_altitude_m: 25_000.0,
+            top_altitude_m: 40_000.0,
+        };
+        let slab = DensityProfile::Constant {
+            bottom_altitude_m: 0.0,
+            top_altitude_m: 2_000_000.0,
+        };
         let bounded = DensityProfile::Exponential {
             scale_height_m: 8000.0,
             reference_altitude_m: 11_000.0,
@@ -229,8 +289,15 @@ mod tests {
                 let want = reference(&p, r0, mu0, len);
                 // Tent and constant are exact to quadrature precision; the exponential carries
                 // the Chapman approximation (about 1e-7 for H = 8 km).
-                let tol = if matches!(p, DensityProfile::Exponential { .. }) { 1e-6 } else { 1e-10 };
-                assert!((got - want).abs() <= tol * want + 1e-9, "{p:?} ({r0}, {mu0}, {len}): {got} vs {want}");
+                let tol = if matches!(p, DensityProfile::Exponential { .. }) {
+                    1e-6
+                } else {
+                    1e-10
+                };
+                assert!(
+                    (got - want).abs() <= tol * want + 1e-9,
+                    "{p:?} ({r0}, {mu0}, {len}): {got} vs {want}"
+                );
             }
         }
         // Vertical through the whole tent: its integral, 15 km.
@@ -242,7 +309,13 @@ mod tests {
     fn validation_messages_name_fields() {
         let e = DensityProfile::exponential(-1.0).validate().unwrap_err();
         assert!(e.contains("scale_height_m") && e.contains("-1"), "{e}");
-        let e = DensityProfile::Tent { bottom_altitude_m: 5.0, peak_altitude_m: 1.0, top_altitude_m: 9.0 }.validate().unwrap_err();
+        let e = DensityProfile::Tent {
+            bottom_altitude_m: 5.0,
+            peak_altitude_m: 1.0,
+            top_altitude_m: 9.0,
+        }
+        .validate()
+        .unwrap_err();
         assert!(e.contains("peak_altitude_m"), "{e}");
     }
 }

@@ -58,7 +58,10 @@ impl Atmosphere {
     /// Checks the whole atmosphere; messages name the constituent and field.
     pub fn validate(&self) -> Result<(), String> {
         if !(self.planet_radius > 0.0 && self.planet_radius.is_finite()) {
-            return Err(format!("planet radius = {} m: must be a positive finite number", self.planet_radius));
+            return Err(format!(
+                "planet radius = {} m: must be a positive finite number",
+                self.planet_radius
+            ));
         }
         if !(self.top_radius > self.planet_radius && self.top_radius.is_finite()) {
             return Err(format!(
@@ -67,7 +70,10 @@ impl Atmosphere {
             ));
         }
         if self.constituents.len() > MAX_CONSTITUENTS {
-            return Err(format!("{} constituents: at most {MAX_CONSTITUENTS} are allowed", self.constituents.len()));
+            return Err(format!(
+                "{} constituents: at most {MAX_CONSTITUENTS} are allowed",
+                self.constituents.len()
+            ));
         }
         for (i, c) in self.constituents.iter().enumerate() {
             let at = |e: String| format!("constituent {i} ({}): {e}", c.name);
@@ -91,8 +97,12 @@ impl Atmosphere {
             sigma_t: [SampledSpectrum::zero(); MAX_CONSTITUENTS],
         };
         for (i, k) in self.constituents.iter().enumerate() {
-            let s = k.scattering.map_or(SampledSpectrum::zero(), |s| wl.eval(|l| s.eval(l)));
-            let a = k.absorption.map_or(SampledSpectrum::zero(), |a| wl.eval(|l| a.eval(l)));
+            let s = k
+                .scattering
+                .map_or(SampledSpectrum::zero(), |s| wl.eval(|l| s.eval(l)));
+            let a = k
+                .absorption
+                .map_or(SampledSpectrum::zero(), |a| wl.eval(|l| a.eval(l)));
             c.sigma_s[i] = s;
             c.sigma_t[i] = s + a;
         }
@@ -158,17 +168,28 @@ impl Atmosphere {
     /// Optical depth of `[t0, t1]` along `ray` at the wavelengths of `k`.
     pub fn optical_depth(&self, ray: &Ray, t0: f64, t1: f64, k: &Coefficients) -> SampledSpectrum {
         let tau = Self::tau_from_columns(&self.columns(ray, t0, t1), k);
-        debug_assert!(tau.is_finite() && tau.0.iter().all(|&t| t >= 0.0), "bad optical depth {tau:?}");
+        debug_assert!(
+            tau.is_finite() && tau.0.iter().all(|&t| t >= 0.0),
+            "bad optical depth {tau:?}"
+        );
         tau
     }
 
     /// The distance `t ∈ [t0, t1]` along `ray` at which the optical depth from `t0`, weighted
     /// per constituent by `weights` (usually `σ_t,c` at the hero wavelength), reaches `tau`.
     /// `None` when `tau` exceeds the segment's optical depth (or is not finite).
-    pub fn invert(&self, ray: &Ray, t0: f64, t1: f64, tau: f64, weights: &[f64; MAX_CONSTITUENTS]) -> Option<f64> {
+    pub fn invert(
+        &self,
+        ray: &Ray,
+        t0: f64,
+        t1: f64,
+        tau: f64,
+        weights: &[f64; MAX_CONSTITUENTS],
+    ) -> Option<f64> {
         let (r0, mu0) = ray.origin_radius_mu();
         let (ra, mua) = radius_mu(r0, mu0, t0);
-        self.invert_r_mu(ra, mua, t1 - t0, tau, weights).map(|s| t0 + s)
+        self.invert_r_mu(ra, mua, t1 - t0, tau, weights)
+            .map(|s| t0 + s)
     }
 
     /// [`Atmosphere::invert`] for a ray from radius `r0`, zenith cosine `mu0`, over `[0, len]`.
@@ -178,7 +199,14 @@ impl Atmosphere {
     /// step leaving it is replaced by bisection. The first guess uses the local extinction,
     /// exact for small `τ*`. Converges to `|f| ≤ 1e-13 τ*` (or the bracket reaching float
     /// resolution), so `τ(0, s(τ*)) = τ*` to about 1e-13 relative.
-    pub fn invert_r_mu(&self, r0: f64, mu0: f64, len: f64, tau: f64, weights: &[f64; MAX_CONSTITUENTS]) -> Option<f64> {
+    pub fn invert_r_mu(
+        &self,
+        r0: f64,
+        mu0: f64,
+        len: f64,
+        tau: f64,
+        weights: &[f64; MAX_CONSTITUENTS],
+    ) -> Option<f64> {
         if !(tau >= 0.0 && tau.is_finite()) || !(len >= 0.0) {
             return None;
         }
@@ -201,7 +229,11 @@ impl Atmosphere {
         }
         let (mut lo, mut hi) = (0.0f64, len);
         let s0 = sigma(0.0);
-        let mut s = if s0 > 0.0 { tau / s0 } else { len * tau / total };
+        let mut s = if s0 > 0.0 {
+            tau / s0
+        } else {
+            len * tau / total
+        };
         if !(s > lo && s < hi) {
             s = len * tau / total;
         }
@@ -220,7 +252,11 @@ impl Atmosphere {
             }
             let d = sigma(s);
             let next = s - f / d;
-            s = if d > 0.0 && next > lo && next < hi { next } else { 0.5 * (lo + hi) };
+            s = if d > 0.0 && next > lo && next < hi {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
         }
         Some(s)
     }
@@ -233,7 +269,8 @@ impl Atmosphere {
         let (a, b) = crate::math::sphere::intersect_sphere_r_mu(r0, mu0, self.top_radius)?;
         let (mut l1, mut l2) = (a.max(0.0), b);
         let mut hits_ground = false;
-        if let Some((g0, _)) = crate::math::sphere::intersect_sphere_r_mu(r0, mu0, self.planet_radius)
+        if let Some((g0, _)) =
+            crate::math::sphere::intersect_sphere_r_mu(r0, mu0, self.planet_radius)
             && g0 >= 0.0
             && g0 < l2
         {
@@ -245,7 +282,11 @@ impl Atmosphere {
             return None;
         }
         l1 = l1.min(l2);
-        (l2 > l1).then_some(AtmosphereInterval { t0: l1, t1: l2, hits_ground })
+        (l2 > l1).then_some(AtmosphereInterval {
+            t0: l1,
+            t1: l2,
+            hits_ground,
+        })
     }
 }
 

@@ -18,22 +18,38 @@ pub(crate) fn earthlike(top: f64) -> Atmosphere {
             Constituent {
                 name: "air".into(),
                 profile: DensityProfile::exponential(8_500.0),
-                scattering: Some(SpectralCoefficient::Rayleigh { number_density_m3: coefficient::STANDARD_AIR_NUMBER_DENSITY }),
+                scattering: Some(SpectralCoefficient::Rayleigh {
+                    number_density_m3: coefficient::STANDARD_AIR_NUMBER_DENSITY,
+                }),
                 absorption: None,
                 phase: PhaseFunction::Rayleigh,
             },
             Constituent {
                 name: "aerosol".into(),
                 profile: DensityProfile::exponential(1_200.0),
-                scattering: Some(SpectralCoefficient::Angstrom { coefficient_per_m: 2e-5, reference_nm: 550.0, exponent: 0.0 }),
-                absorption: Some(SpectralCoefficient::Angstrom { coefficient_per_m: 2.2e-6, reference_nm: 550.0, exponent: 0.0 }),
+                scattering: Some(SpectralCoefficient::Angstrom {
+                    coefficient_per_m: 2e-5,
+                    reference_nm: 550.0,
+                    exponent: 0.0,
+                }),
+                absorption: Some(SpectralCoefficient::Angstrom {
+                    coefficient_per_m: 2.2e-6,
+                    reference_nm: 550.0,
+                    exponent: 0.0,
+                }),
                 phase: PhaseFunction::CornetteShanks { g: 0.76 },
             },
             Constituent {
                 name: "ozone".into(),
-                profile: DensityProfile::Tent { bottom_altitude_m: 10_000.0, peak_altitude_m: 25_000.0, top_altitude_m: 40_000.0 },
+                profile: DensityProfile::Tent {
+                    bottom_altitude_m: 10_000.0,
+                    peak_altitude_m: 25_000.0,
+                    top_altitude_m: 40_000.0,
+                },
                 scattering: None,
-                absorption: Some(SpectralCoefficient::Ozone { number_density_m3: 5.374e18 }),
+                absorption: Some(SpectralCoefficient::Ozone {
+                    number_density_m3: 5.374e18,
+                }),
                 phase: PhaseFunction::Isotropic,
             },
         ],
@@ -41,16 +57,32 @@ pub(crate) fn earthlike(top: f64) -> Atmosphere {
 }
 
 /// Reference optical depth by adaptive quadrature of σ_t along the ray.
-fn reference_tau(atm: &Atmosphere, r0: f64, mu0: f64, len: f64, w: &[f64; MAX_CONSTITUENTS]) -> f64 {
+fn reference_tau(
+    atm: &Atmosphere,
+    r0: f64,
+    mu0: f64,
+    len: f64,
+    w: &[f64; MAX_CONSTITUENTS],
+) -> f64 {
     let f = |t: f64| {
         let (r, _) = radius_mu(r0, mu0, t);
         let d = atm.densities(r);
-        (0..atm.constituents.len()).map(|i| w[i] * d[i]).sum::<f64>()
+        (0..atm.constituents.len())
+            .map(|i| w[i] * d[i])
+            .sum::<f64>()
     };
     // Split into many pieces so the tent's kinks and the periapsis are resolved.
     let n = 64;
     (0..n)
-        .map(|i| integrate(f, len * i as f64 / n as f64, len * (i + 1) as f64 / n as f64, 1e-12, 0.0))
+        .map(|i| {
+            integrate(
+                f,
+                len * i as f64 / n as f64,
+                len * (i + 1) as f64 / n as f64,
+                1e-12,
+                0.0,
+            )
+        })
         .sum()
 }
 
@@ -65,13 +97,22 @@ fn optical_depth_matches_quadrature_on_acceptance_rays() {
     let wl = SampledWavelengths::sample_visible(0.37);
     let k = atm.coefficients(&wl);
     for (name, r0, mu0, len) in acceptance_rays(100_000.0) {
-        let ray = Ray::new(DVec3::new(0.0, 0.0, r0), DVec3::new((1.0 - mu0 * mu0).sqrt(), 0.0, mu0));
+        let ray = Ray::new(
+            DVec3::new(0.0, 0.0, r0),
+            DVec3::new((1.0 - mu0 * mu0).sqrt(), 0.0, mu0),
+        );
         let tau = atm.optical_depth(&ray, 0.0, len, &k);
         for j in 0..4 {
             let w: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|i| k.sigma_t[i][j]);
             let want = reference_tau(&atm, r0, mu0, len, &w);
             let err = (tau[j] - want).abs();
-            assert!(err < 1e-5 * want || err < 1e-9, "{name}, λ = {:.1}: τ = {} vs {want} (rel {:.1e})", wl.lambda[j], tau[j], err / want);
+            assert!(
+                err < 1e-5 * want || err < 1e-9,
+                "{name}, λ = {:.1}: τ = {} vs {want} (rel {:.1e})",
+                wl.lambda[j],
+                tau[j],
+                err / want
+            );
         }
     }
 }
@@ -83,21 +124,44 @@ fn inversion_round_trips_from_1e_minus_8_to_50() {
     for scale in [1.0, 300.0] {
         let w = hero_weights(&atm, 440.0).map(|v| v * scale);
         for (name, r0, mu0, len) in acceptance_rays(100_000.0) {
-            let total: f64 = atm.columns_r_mu(r0, mu0, len).iter().zip(&w).map(|(c, w)| c * w).sum();
+            let total: f64 = atm
+                .columns_r_mu(r0, mu0, len)
+                .iter()
+                .zip(&w)
+                .map(|(c, w)| c * w)
+                .sum();
             for e in 0..=20 {
                 let target = 1e-8 * (50.0f64 / 1e-8).powf(e as f64 / 20.0);
                 match atm.invert_r_mu(r0, mu0, len, target, &w) {
                     Some(s) => {
-                        assert!(target <= total, "{name}: inverted τ {target} beyond the segment's {total}");
+                        assert!(
+                            target <= total,
+                            "{name}: inverted τ {target} beyond the segment's {total}"
+                        );
                         assert!((0.0..=len).contains(&s));
-                        let back: f64 = atm.columns_r_mu(r0, mu0, s).iter().zip(&w).map(|(c, w)| c * w).sum();
-                        assert!((back - target).abs() <= 1e-9 * target, "{name}: τ(t(τ)) = {back} for τ = {target}");
+                        let back: f64 = atm
+                            .columns_r_mu(r0, mu0, s)
+                            .iter()
+                            .zip(&w)
+                            .map(|(c, w)| c * w)
+                            .sum();
+                        assert!(
+                            (back - target).abs() <= 1e-9 * target,
+                            "{name}: τ(t(τ)) = {back} for τ = {target}"
+                        );
                     }
-                    None => assert!(target > total, "{name}: inversion of {target} failed within {total}"),
+                    None => assert!(
+                        target > total,
+                        "{name}: inversion of {target} failed within {total}"
+                    ),
                 }
             }
             // A depth beyond the segment's fails cleanly.
-            assert_eq!(atm.invert_r_mu(r0, mu0, len, total * 1.001 + 1e-12, &w), None, "{name}");
+            assert_eq!(
+                atm.invert_r_mu(r0, mu0, len, total * 1.001 + 1e-12, &w),
+                None,
+                "{name}"
+            );
         }
     }
 }
@@ -119,10 +183,15 @@ fn interval_clips_to_ground_and_top() {
 }
 
 fn random_ray() -> impl Strategy<Value = (f64, DVec3)> {
-    (0.0f64..3_000_000.0, -1.0f64..1.0, 0.0f64..std::f64::consts::TAU).prop_map(|(h, mu, phi)| {
-        let s = (1.0 - mu * mu).sqrt();
-        (R + h, DVec3::new(s * phi.cos(), s * phi.sin(), mu))
-    })
+    (
+        0.0f64..3_000_000.0,
+        -1.0f64..1.0,
+        0.0f64..std::f64::consts::TAU,
+    )
+        .prop_map(|(h, mu, phi)| {
+            let s = (1.0 - mu * mu).sqrt();
+            (R + h, DVec3::new(s * phi.cos(), s * phi.sin(), mu))
+        })
 }
 
 proptest! {

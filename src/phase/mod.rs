@@ -51,12 +51,14 @@ impl PhaseFunction {
     /// Checks the asymmetry parameter's domain; the message names the allowed range.
     pub fn validate(&self) -> Result<(), String> {
         match *self {
-            PhaseFunction::HenyeyGreenstein { g } | PhaseFunction::CornetteShanks { g } if !(g > -1.0 && g < 1.0) => {
+            PhaseFunction::HenyeyGreenstein { g } | PhaseFunction::CornetteShanks { g }
+                if !(g > -1.0 && g < 1.0) =>
+            {
                 Err(format!("g = {g} is outside the allowed range (-1, 1)"))
             }
-            PhaseFunction::Liu { g } if !(0.0..1.0).contains(&g) => {
-                Err(format!("g = {g} is outside the allowed range [0, 1) for the Liu phase function"))
-            }
+            PhaseFunction::Liu { g } if !(0.0..1.0).contains(&g) => Err(format!(
+                "g = {g} is outside the allowed range [0, 1) for the Liu phase function"
+            )),
             _ => Ok(()),
         }
     }
@@ -115,10 +117,10 @@ impl PhaseFunction {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::frame::Frame;
     use crate::math::quadrature::integrate;
     use crate::sampling::Stream;
     use crate::sampling::testing::{Chi2, sidak_alpha};
-    use crate::math::frame::Frame;
 
     fn all() -> Vec<PhaseFunction> {
         let mut v = vec![PhaseFunction::Isotropic, PhaseFunction::Rayleigh];
@@ -145,7 +147,11 @@ mod tests {
     fn mean_cosines_match_quadrature() {
         for p in all() {
             let m = 2.0 * PI * integrate(|mu| mu * p.eval(mu), -1.0, 1.0, 1e-12, 0.0);
-            assert!((m - p.mean_cosine()).abs() < 1e-9, "{p:?}: <mu> = {m}, documented {}", p.mean_cosine());
+            assert!(
+                (m - p.mean_cosine()).abs() < 1e-9,
+                "{p:?}: <mu> = {m}, documented {}",
+                p.mean_cosine()
+            );
         }
         // Cornette-Shanks at g = 0.76 has <mu> = 0.810 (formulas.md §4).
         assert!((PhaseFunction::CornetteShanks { g: 0.76 }.mean_cosine() - 0.810).abs() < 1e-3);
@@ -164,7 +170,10 @@ mod tests {
             let samples: Vec<[f64; 2]> = (0..200_000)
                 .map(|_| {
                     let smp = p.sample(dir_in, s.uniform2());
-                    assert!((smp.pdf - p.pdf(dir_in, smp.dir)).abs() <= 1e-9 * smp.pdf, "{p:?}");
+                    assert!(
+                        (smp.pdf - p.pdf(dir_in, smp.dir)).abs() <= 1e-9 * smp.pdf,
+                        "{p:?}"
+                    );
                     let l = frame.to_local(smp.dir);
                     [l.z.clamp(-1.0, 1.0), l.y.atan2(l.x)]
                 })
@@ -184,7 +193,10 @@ mod tests {
             let mut prev = -1.0;
             for i in 0..=1000 {
                 let mu = p.sample_mu(i as f64 / 1000.0 * (1.0 - 1e-12));
-                assert!((-1.0..=1.0).contains(&mu) && mu >= prev - 1e-12, "{p:?} at {i}: {mu}");
+                assert!(
+                    (-1.0..=1.0).contains(&mu) && mu >= prev - 1e-12,
+                    "{p:?} at {i}: {mu}"
+                );
                 prev = mu;
             }
         }
@@ -192,7 +204,12 @@ mod tests {
 
     #[test]
     fn validation_names_the_range() {
-        assert!(PhaseFunction::HenyeyGreenstein { g: 1.0 }.validate().unwrap_err().contains("(-1, 1)"));
+        assert!(
+            PhaseFunction::HenyeyGreenstein { g: 1.0 }
+                .validate()
+                .unwrap_err()
+                .contains("(-1, 1)")
+        );
         assert!(PhaseFunction::Liu { g: -0.1 }.validate().is_err());
         assert!(PhaseFunction::CornetteShanks { g: 0.76 }.validate().is_ok());
     }

@@ -47,9 +47,18 @@ mod tests {
 
     #[test]
     fn streams_are_reproducible_and_distinct() {
-        let a: Vec<f64> = (0..4).map(|_| 0.0).scan(Stream::new(1, 2, 3), |s, _| Some(s.uniform())).collect();
-        let b: Vec<f64> = (0..4).map(|_| 0.0).scan(Stream::new(1, 2, 3), |s, _| Some(s.uniform())).collect();
-        let c: Vec<f64> = (0..4).map(|_| 0.0).scan(Stream::new(1, 3, 3), |s, _| Some(s.uniform())).collect();
+        let a: Vec<f64> = (0..4)
+            .map(|_| 0.0)
+            .scan(Stream::new(1, 2, 3), |s, _| Some(s.uniform()))
+            .collect();
+        let b: Vec<f64> = (0..4)
+            .map(|_| 0.0)
+            .scan(Stream::new(1, 2, 3), |s, _| Some(s.uniform()))
+            .collect();
+        let c: Vec<f64> = (0..4)
+            .map(|_| 0.0)
+            .scan(Stream::new(1, 3, 3), |s, _| Some(s.uniform()))
+            .collect();
         assert_eq!(a, b);
         assert_ne!(a, c);
         let mut s = Stream::new(7, 7, 7);

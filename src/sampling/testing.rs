@@ -119,9 +119,18 @@ impl Chi2 {
     }
 
     /// Panics with the sampler's name and the p-value unless `p >= alpha`.
-    pub fn assert_fits(&self, samples: &[[f64; 2]], density: impl Fn(f64, f64) -> f64, alpha: f64, name: &str) {
+    pub fn assert_fits(
+        &self,
+        samples: &[[f64; 2]],
+        density: impl Fn(f64, f64) -> f64,
+        alpha: f64,
+        name: &str,
+    ) {
         let p = self.p_value(samples, density);
-        assert!(p >= alpha, "{name}: chi-square rejects the sampler (p = {p:.3e} < {alpha:.3e})");
+        assert!(
+            p >= alpha,
+            "{name}: chi-square rejects the sampler (p = {p:.3e} < {alpha:.3e})"
+        );
     }
 }
 

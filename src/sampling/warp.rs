@@ -88,8 +88,8 @@ impl Cone {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sampling::testing::{Chi2, sidak_alpha};
     use crate::sampling::Stream;
+    use crate::sampling::testing::{Chi2, sidak_alpha};
 
     #[test]
     fn cone_round_trips_at_sun_size() {
@@ -99,7 +99,10 @@ mod tests {
             assert!((w.length() - 1.0).abs() < 1e-14);
             assert!(cone.contains(w));
             let u = cone.invert_uniform_cone(w);
-            assert!((u[0] - a).abs() < 1e-6 && (u[1] - b).abs() < 1e-9, "{u:?} vs {a} {b}");
+            assert!(
+                (u[0] - a).abs() < 1e-6 && (u[1] - b).abs() < 1e-9,
+                "{u:?} vs {a} {b}"
+            );
         }
     }
 

@@ -16,8 +16,14 @@ pub struct Table {
 impl Table {
     /// Builds a table from strictly increasing `x` and matching `y`.
     pub fn new(x: Vec<f64>, y: Vec<f64>) -> Self {
-        assert!(x.len() == y.len() && x.len() >= 2, "a table needs two or more rows");
-        assert!(x.windows(2).all(|w| w[0] < w[1]), "table abscissae must increase");
+        assert!(
+            x.len() == y.len() && x.len() >= 2,
+            "a table needs two or more rows"
+        );
+        assert!(
+            x.windows(2).all(|w| w[0] < w[1]),
+            "table abscissae must increase"
+        );
         Table { x, y }
     }
 
@@ -48,7 +54,11 @@ pub fn parse_csv(text: &str) -> Vec<Vec<f64>> {
         .skip(1)
         .map(|l| {
             l.split(',')
-                .map(|v| v.trim().parse::<f64>().unwrap_or_else(|_| panic!("bad number {v:?} in data table")))
+                .map(|v| {
+                    v.trim()
+                        .parse::<f64>()
+                        .unwrap_or_else(|_| panic!("bad number {v:?} in data table"))
+                })
                 .collect()
         })
         .collect()
@@ -56,7 +66,10 @@ pub fn parse_csv(text: &str) -> Vec<Vec<f64>> {
 
 fn column_table(text: &str, col: usize) -> Table {
     let rows = parse_csv(text);
-    Table::new(rows.iter().map(|r| r[0]).collect(), rows.iter().map(|r| r[col]).collect())
+    Table::new(
+        rows.iter().map(|r| r[0]).collect(),
+        rows.iter().map(|r| r[col]).collect(),
+    )
 }
 
 const CIE_CSV: &str = include_str!("../../data/cie1931_2deg_5nm.csv");
@@ -70,7 +83,11 @@ pub fn cie_xyz(lambda_nm: f64) -> [f64; 3] {
     if !(super::LAMBDA_MIN..=super::LAMBDA_MAX).contains(&lambda_nm) {
         return [0.0; 3];
     }
-    [t[0].eval(lambda_nm), t[1].eval(lambda_nm), t[2].eval(lambda_nm)]
+    [
+        t[0].eval(lambda_nm),
+        t[1].eval(lambda_nm),
+        t[2].eval(lambda_nm),
+    ]
 }
 
 /// ∫ ȳ(λ) dλ over 360–830 nm of the 5 nm table (trapezoid rule, which is exact for the
@@ -80,7 +97,9 @@ pub fn cie_y_integral() -> f64 {
     static V: OnceLock<f64> = OnceLock::new();
     *V.get_or_init(|| {
         let rows = parse_csv(CIE_CSV);
-        rows.windows(2).map(|w| 0.5 * (w[0][2] + w[1][2]) * (w[1][0] - w[0][0])).sum()
+        rows.windows(2)
+            .map(|w| 0.5 * (w[0][2] + w[1][2]) * (w[1][0] - w[0][0]))
+            .sum()
     })
 }
 
@@ -98,7 +117,10 @@ pub fn ozone_cross_section(lambda_nm: f64) -> f64 {
     static T: OnceLock<Table> = OnceLock::new();
     T.get_or_init(|| {
         let rows = parse_csv(OZONE_CSV);
-        Table::new(rows.iter().map(|r| 0.5 * (r[0] + r[1])).collect(), rows.iter().map(|r| r[2]).collect())
+        Table::new(
+            rows.iter().map(|r| 0.5 * (r[0] + r[1])).collect(),
+            rows.iter().map(|r| r[2]).collect(),
+        )
     })
     .eval(lambda_nm)
 }
@@ -113,9 +135,16 @@ mod tests {
         assert!((cie_xyz(555.0)[1] - 1.0).abs() < 1e-3);
         assert!((cie_xyz(600.0)[0] - 1.0622).abs() < 1e-4);
         // The CIE table's ∫ȳ is 106.857 (formulas.md §5).
-        assert!((cie_y_integral() - 106.857).abs() < 0.01, "{}", cie_y_integral());
+        assert!(
+            (cie_y_integral() - 106.857).abs() < 0.01,
+            "{}",
+            cie_y_integral()
+        );
         // G173 ETR: 1.86 W m⁻² nm⁻¹ near 500 nm; Bruneton's bin mean at 550 is 1.8504.
-        let mean550: f64 = (0..=20).map(|i| solar_irradiance(550.0 + 0.5 * i as f64)).sum::<f64>() / 21.0;
+        let mean550: f64 = (0..=20)
+            .map(|i| solar_irradiance(550.0 + 0.5 * i as f64))
+            .sum::<f64>()
+            / 21.0;
         assert!((mean550 - 1.8504).abs() < 0.05, "{mean550}");
         // Ozone cross-section near 600 nm (Chappuis peak) is about 5e-25 m².
         let o = ozone_cross_section(605.0);

@@ -101,8 +101,9 @@ mod tests {
     fn hero_wavelengths_pass_chi_square() {
         let alpha = sidak_alpha(0.01, N_LAMBDA);
         let mut s = Stream::new(3, 0, 9);
-        let sets: Vec<SampledWavelengths> =
-            (0..200_000).map(|_| SampledWavelengths::sample_visible(s.uniform())).collect();
+        let sets: Vec<SampledWavelengths> = (0..200_000)
+            .map(|_| SampledWavelengths::sample_visible(s.uniform()))
+            .collect();
         for j in 0..N_LAMBDA {
             let samples: Vec<[f64; 2]> = sets.iter().map(|w| [w.lambda[j], 0.0]).collect();
             for w in sets.iter().take(100) {
