@@ -12,12 +12,19 @@
 // Comparisons like `!(x > 0.0)` are deliberate: they reject NaN along with the out-of-range
 // values. Index loops over the parallel fixed-size per-constituent arrays read more plainly
 // than zipped iterators, and tabulated constants keep the digits of their sources.
-#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool, clippy::needless_range_loop)]
+#![allow(
+    clippy::neg_cmp_op_on_partial_ord,
+    clippy::nonminimal_bool,
+    clippy::needless_range_loop
+)]
 #![allow(clippy::excessive_precision)]
 
 pub mod atmosphere;
+pub mod distance;
+pub mod integrator;
 pub mod light;
 pub mod math;
 pub mod phase;
 pub mod sampling;
+pub mod scene;
 pub mod spectral;

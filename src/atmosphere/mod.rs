@@ -207,6 +207,20 @@ impl Atmosphere {
         tau: f64,
         weights: &[f64; MAX_CONSTITUENTS],
     ) -> Option<f64> {
+        self.invert_with_columns(r0, mu0, len, tau, weights)
+            .map(|(s, _)| s)
+    }
+
+    /// [`Atmosphere::invert_r_mu`], also returning the columns of `[0, s]` (which the last
+    /// iteration computed anyway), so callers get the optical depth at every wavelength for free.
+    pub fn invert_with_columns(
+        &self,
+        r0: f64,
+        mu0: f64,
+        len: f64,
+        tau: f64,
+        weights: &[f64; MAX_CONSTITUENTS],
+    ) -> Option<(f64, Columns)> {
         if !(tau >= 0.0 && tau.is_finite()) || !(len >= 0.0) {
             return None;
         }
@@ -217,15 +231,16 @@ impl Atmosphere {
             let d = self.densities(r);
             (0..n).map(|i| weights[i] * d[i]).sum::<f64>()
         };
-        let total = weighted(&self.columns_r_mu(r0, mu0, len));
+        let full = self.columns_r_mu(r0, mu0, len);
+        let total = weighted(&full);
         if tau > total {
             return None;
         }
         if tau == 0.0 {
-            return Some(0.0);
+            return Some((0.0, [0.0; MAX_CONSTITUENTS]));
         }
         if tau == total {
-            return Some(len);
+            return Some((len, full));
         }
         let (mut lo, mut hi) = (0.0f64, len);
         let s0 = sigma(0.0);
@@ -237,10 +252,12 @@ impl Atmosphere {
         if !(s > lo && s < hi) {
             s = len * tau / total;
         }
+        let mut col = full;
         for _ in 0..200 {
-            let f = weighted(&self.columns_r_mu(r0, mu0, s)) - tau;
+            col = self.columns_r_mu(r0, mu0, s);
+            let f = weighted(&col) - tau;
             if f.abs() <= 1e-13 * tau {
-                return Some(s);
+                return Some((s, col));
             }
             if f < 0.0 {
                 lo = s;
@@ -248,7 +265,7 @@ impl Atmosphere {
                 hi = s;
             }
             if hi - lo <= 2.0 * f64::EPSILON * hi {
-                return Some(0.5 * (lo + hi));
+                break;
             }
             let d = sigma(s);
             let next = s - f / d;
@@ -258,7 +275,7 @@ impl Atmosphere {
                 0.5 * (lo + hi)
             };
         }
-        Some(s)
+        Some((s, col))
     }
 
     /// The atmospheric interval `[l1, l2]` of a ray: where it is inside the top sphere and

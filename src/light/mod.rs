@@ -1,5 +1,5 @@
 //! Light sources. dusk has one: a distant star seen as a uniform disk.
 
-mod star;
+pub mod star;
 
 pub use star::{Irradiance, SUN_ANGULAR_RADIUS_RAD, Star};

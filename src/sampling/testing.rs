@@ -38,7 +38,18 @@ impl Chi2 {
     /// coordinates; for `ny = 1`, over `x` alone). Returns 0 for a sample outside the domain
     /// or in a cell whose expected count is (near) zero.
     pub fn p_value(&self, samples: &[[f64; 2]], density: impl Fn(f64, f64) -> f64) -> f64 {
-        let n = samples.len() as f64;
+        self.p_value_trials(samples, samples.len(), density)
+    }
+
+    /// [`Chi2::p_value`] for a sampler that may fail (e.g. a free-flight escape): `trials`
+    /// draws produced `samples`, and `density` integrates to the success probability.
+    pub fn p_value_trials(
+        &self,
+        samples: &[[f64; 2]],
+        trials: usize,
+        density: impl Fn(f64, f64) -> f64,
+    ) -> f64 {
+        let n = trials as f64;
         let (nx, ny) = (self.nx, self.ny);
         let dx = (self.x[1] - self.x[0]) / nx as f64;
         let dy = (self.y[1] - self.y[0]) / ny as f64;

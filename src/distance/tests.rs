@@ -1,0 +1,135 @@
+//! Distance samplers on the Earth-sized default atmosphere: every shadow case is met, each
+//! sampler's samples fit its own pdf (chi-square per case), and the pdfs are normalised.
+
+use super::*;
+use crate::math::quadrature::integrate;
+use crate::sampling::Stream;
+use crate::sampling::testing::{Chi2, sidak_alpha};
+use crate::scene::Scene;
+use crate::spectral::SampledWavelengths;
+
+fn scene() -> Scene {
+    Scene::load(None, &["star.irradiance=unit".into()]).unwrap()
+}
+
+/// Rays from 1 m, 10 km and 400 km in many directions, with the shadow case of each.
+fn rays_by_case(s: &Scene) -> Vec<(ShadowCase, Ray)> {
+    let mut out: Vec<(ShadowCase, Ray)> = Vec::new();
+    for alt in [1.0, 10_000.0, 400_000.0] {
+        let o = DVec3::new(0.0, 0.0, s.atmosphere.planet_radius + alt);
+        for el in (-178..=178).map(|e| 0.5 * f64::from(e)) {
+            for az in (0..24).map(|i| 15.0 * i as f64) {
+                let ray = Ray::new(o, s.view_direction(el, az));
+                if let Some(iv) = s.atmosphere.interval(&ray) {
+                    let lit =
+                        shadow::lit_intervals(&ray, iv.t0, iv.t1, s.star.dir, s.shadow_radius);
+                    if !out.iter().any(|(c, _)| *c == lit.case) {
+                        out.push((lit.case, ray));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn all_five_cases_occur_on_earth_at_dusk() {
+    let s = scene();
+    let cases = rays_by_case(&s);
+    for c in [
+        ShadowCase::Unshadowed,
+        ShadowCase::FullyShadowed,
+        ShadowCase::Inside,
+        ShadowCase::CoversStart,
+        ShadowCase::CoversEnd,
+    ] {
+        assert!(
+            cases.iter().any(|(k, _)| *k == c),
+            "no ray found for {c:?}: {:?}",
+            cases.iter().map(|c| c.0).collect::<Vec<_>>()
+        );
+    }
+}
+
+#[test]
+fn samplers_fit_their_pdf_in_every_case() {
+    let s = scene();
+    let atm = &s.atmosphere;
+    let wl = SampledWavelengths {
+        lambda: [450.0, 550.0, 600.0, 700.0],
+        pdf: [1.0; 4],
+    };
+    let k = atm.coefficients(&wl);
+    let cases = rays_by_case(&s);
+    let alpha = sidak_alpha(0.01, cases.len() * 3);
+    for (case, ray) in &cases {
+        let iv = atm.interval(ray).unwrap();
+        for kind in DistanceSamplerKind::ALL {
+            let prep = PreparedDistance::new(kind, atm, &k, ray, iv, s.star.dir, s.shadow_radius);
+            if *case == ShadowCase::FullyShadowed && kind == DistanceSamplerKind::ShadowAware {
+                assert!(prep.is_empty());
+                assert!(prep.sample(atm, &k, ray, 0.5).is_none());
+                continue;
+            }
+            let mut st = Stream::new(kind as u64, *case as u64, 1);
+            let trials = 40_000;
+            let mut samples = Vec::new();
+            for _ in 0..trials {
+                if let Some(d) = prep.sample(atm, &k, ray, st.uniform()) {
+                    // The returned pdf matches pdf() at the same distance.
+                    let p = prep.pdf(atm, &k, ray, d.t);
+                    for j in 0..4 {
+                        assert!(
+                            (d.pdf[j] - p[j]).abs() <= 1e-5 * p[j],
+                            "{kind} {case:?}: {} vs {}",
+                            d.pdf[j],
+                            p[j]
+                        );
+                    }
+                    samples.push([d.t, 0.0]);
+                }
+            }
+            // Bin over the hull of the sampled intervals.
+            let lo = prep.lit.intervals[0].0;
+            let hi = prep.lit.intervals[prep.lit.count - 1].1;
+            let chi = Chi2::line([lo, hi], 31);
+            let p = chi.p_value_trials(&samples, trials, |t, _| prep.pdf(atm, &k, ray, t)[0]);
+            assert!(p >= alpha, "{kind} in {case:?}: chi-square p = {p:.2e}");
+        }
+    }
+}
+
+#[test]
+fn pdfs_integrate_to_one_or_to_the_collision_probability() {
+    let s = scene();
+    let atm = &s.atmosphere;
+    let wl = SampledWavelengths {
+        lambda: [440.0, 520.0, 610.0, 690.0],
+        pdf: [1.0; 4],
+    };
+    let k = atm.coefficients(&wl);
+    for (case, ray) in rays_by_case(&s) {
+        let iv = atm.interval(&ray).unwrap();
+        for kind in DistanceSamplerKind::ALL {
+            let prep = PreparedDistance::new(kind, atm, &k, &ray, iv, s.star.dir, s.shadow_radius);
+            for j in 0..4 {
+                let total: f64 = prep.lit.intervals[..prep.lit.count]
+                    .iter()
+                    .map(|&(a, b)| integrate(|t| prep.pdf(atm, &k, &ray, t)[j], a, b, 1e-9, 0.0))
+                    .sum();
+                let want = match kind {
+                    DistanceSamplerKind::FreeFlight => {
+                        opacity(atm.optical_depth(&ray, iv.t0, iv.t1, &k)[j])
+                    }
+                    _ if prep.is_empty() => 0.0,
+                    _ => 1.0,
+                };
+                assert!(
+                    (total - want).abs() < 1e-5,
+                    "{kind} {case:?} λ{j}: ∫pdf = {total}, want {want}"
+                );
+            }
+        }
+    }
+}

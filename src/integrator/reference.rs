@@ -1,0 +1,100 @@
+//! The deterministic reference for single scattering: the same integral as
+//! [`super::single::single_scattering`], by quadrature.
+//!
+//! For each direction of a fixed rule over the star's disk, the ray's lit intervals are found
+//! with the *exact* shadow (cylinder of the planet's own radius behind the terminator plane,
+//! which is the planet's shadow under parallel light), and the now smooth integrand
+//! `T(l1, t) Σ σ_s,c p_c T_star E` is integrated over each by adaptive Gauss-Kronrod with
+//! relative tolerance 1e-7. The disk rule is Gauss-Legendre in `(θ/θs)²` (area-uniform radius)
+//! times the trapezoid rule in azimuth, exact for smooth integrands to high order; a point-star
+//! option uses the disk centre alone.
+
+use crate::distance::shadow::lit_intervals;
+use crate::math::quadrature::{gauss_legendre, integrate};
+use crate::math::sphere::intersect_sphere;
+use crate::math::{DVec3, Ray};
+use crate::sampling::warp::direction_about;
+use crate::scene::Scene;
+use crate::spectral::SampledWavelengths;
+use std::f64::consts::PI;
+
+/// How the star's disk is integrated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DiskRule {
+    /// The disk centre only (a point star).
+    Point,
+    /// `radial × azimuthal` directions over the disk.
+    Disk { radial: usize, azimuthal: usize },
+}
+
+impl Default for DiskRule {
+    fn default() -> Self {
+        DiskRule::Disk {
+            radial: 4,
+            azimuthal: 8,
+        }
+    }
+}
+
+/// Directions and weights (summing to 1) of the rule for the scene's star.
+pub fn disk_directions(scene: &Scene, rule: DiskRule) -> Vec<(DVec3, f64)> {
+    let star = &scene.star;
+    match rule {
+        DiskRule::Point => vec![(star.dir, 1.0)],
+        DiskRule::Disk { radial, azimuthal } => {
+            let (x, w) = gauss_legendre(radial);
+            let mut out = Vec::with_capacity(radial * azimuthal);
+            for i in 0..radial {
+                // v = (θ/θs)² in [0, 1] is uniform in area.
+                let v = 0.5 * (x[i] + 1.0);
+                let theta = star.angular_radius * v.sqrt();
+                for j in 0..azimuthal {
+                    let phi = 2.0 * PI * (j as f64 + 0.5) / azimuthal as f64;
+                    out.push((
+                        direction_about(star.dir, theta.cos(), phi),
+                        0.5 * w[i] / azimuthal as f64,
+                    ));
+                }
+            }
+            out
+        }
+    }
+}
+
+/// Single-scattered radiance (W m⁻² sr⁻¹ nm⁻¹) along `-ray.dir` at `lambda_nm`, by quadrature.
+pub fn reference_single(scene: &Scene, ray: &Ray, lambda_nm: f64, rule: DiskRule) -> f64 {
+    let atm = &scene.atmosphere;
+    let Some(iv) = atm.interval(ray) else {
+        return 0.0;
+    };
+    let wl = SampledWavelengths::monochromatic(lambda_nm);
+    let k = atm.coefficients(&wl);
+    let e = scene.star.irradiance.eval(lambda_nm);
+    let mut total = 0.0;
+    for (omega, weight) in disk_directions(scene, rule) {
+        let mu = omega.dot(ray.dir);
+        let phase: Vec<f64> = atm.constituents.iter().map(|c| c.phase.eval(mu)).collect();
+        let integrand = |t: f64| {
+            let x = ray.at(t);
+            let d = atm.densities(x.length());
+            let mut s = 0.0;
+            for c in 0..k.count {
+                s += k.sigma_s[c][0] * d[c] * phase[c];
+            }
+            if s == 0.0 {
+                return 0.0;
+            }
+            let to_star = Ray::new(x, omega);
+            let t_top =
+                intersect_sphere(&to_star, atm.top_radius).map_or(0.0, |(_, t1)| t1.max(0.0));
+            let tau = atm.optical_depth(ray, iv.t0, t, &k)[0]
+                + atm.optical_depth(&to_star, 0.0, t_top, &k)[0];
+            s * (-tau).exp() * e
+        };
+        let lit = lit_intervals(ray, iv.t0, iv.t1, omega, atm.planet_radius);
+        for &(a, b) in &lit.intervals[..lit.count] {
+            total += weight * integrate(integrand, a, b, 1e-7, 0.0);
+        }
+    }
+    total
+}

@@ -1,0 +1,360 @@
+//! The single-scattering estimator against the deterministic reference, and the reference
+//! against an independent brute-force quadrature.
+
+use super::reference::{DiskRule, reference_single};
+use super::single::single_scattering;
+use super::*;
+use crate::distance::DistanceSamplerKind;
+use crate::math::sphere::intersect_sphere;
+use crate::math::{DVec3, Ray};
+use crate::sampling::Stream;
+use crate::scene::Scene;
+
+/// A line of sight: star elevation, camera altitude, view elevation and azimuth (relative to
+/// the star).
+pub(crate) const LINES: [(f64, f64, f64, f64); 15] = [
+    (30.0, 1.0, 5.0, 0.0),
+    (30.0, 1.0, 20.0, 90.0),
+    (30.0, 1.0, 10.0, 180.0),
+    (-5.711, 1.0, 5.0, 0.0),
+    (-5.711, 1.0, 20.0, 90.0),
+    (-5.711, 1.0, 10.0, 180.0),
+    (-5.711, 10_000.0, 2.0, 0.0),
+    (-5.711, 10_000.0, -10.0, 0.0),
+    (-5.711, 400_000.0, -19.0, 0.0),
+    (-5.711, 400_000.0, -40.0, 90.0),
+    (-5.711, 400_000.0, -19.0, 180.0),
+    (-12.0, 1.0, 5.0, 0.0),
+    (-12.0, 1.0, 10.0, 180.0),
+    (-12.0, 10_000.0, 0.0, 90.0),
+    // From 400 km sideways through the limb: lit, shadow, lit (the "inside" case).
+    (-5.711, 400_000.0, -19.5, 90.0),
+];
+
+pub(crate) fn line_scene(star_el: f64, cam_alt: f64, extra: &[&str]) -> Scene {
+    let mut o = vec![
+        format!("star.elevation_deg={star_el}"),
+        format!("camera.altitude_m={cam_alt}"),
+        "star.irradiance=unit".to_string(),
+    ];
+    o.extend(extra.iter().map(|s| s.to_string()));
+    Scene::load(None, &o).unwrap()
+}
+
+pub(crate) fn line_ray(s: &Scene, el: f64, az: f64) -> Ray {
+    Ray::new(s.camera_position(), s.view_direction(el, az))
+}
+
+const WL: [f64; 4] = [440.0, 550.0, 610.0, 680.0];
+
+/// Estimates per wavelength over `n` samples. The distance is always drawn with the hero
+/// (slot 0), so, as in rendering, where the set of wavelengths is random and each of its
+/// members is equally likely to be the hero, the fixed set is rotated cyclically from sample
+/// to sample; the balance heuristic is unbiased only over that choice.
+fn samples(s: &Scene, ray: &Ray, n: usize, seed: u64) -> Vec<[f64; 4]> {
+    (0..n)
+        .map(|i| {
+            let rot = i % 4;
+            let lambda = std::array::from_fn(|j| WL[(j + rot) % 4]);
+            let ps = PathSpectra::new(
+                s,
+                SampledWavelengths {
+                    lambda,
+                    pdf: [1.0; 4],
+                },
+            );
+            let mut st = Stream::new(i as u64, 0, seed);
+            let l = single_scattering(s, ray, &ps, &mut st);
+            std::array::from_fn(|j| l[(j + 4 - rot) % 4])
+        })
+        .collect()
+}
+
+/// Mean and standard error of `n` estimates per wavelength.
+fn estimate(s: &Scene, ray: &Ray, n: usize, seed: u64) -> ([f64; 4], [f64; 4]) {
+    let xs = samples(s, ray, n, seed);
+    let nf = n as f64;
+    let mean: [f64; 4] = std::array::from_fn(|j| xs.iter().map(|x| x[j]).sum::<f64>() / nf);
+    let se = std::array::from_fn(|j| {
+        let var = xs.iter().map(|x| (x[j] - mean[j]).powi(2)).sum::<f64>() / (nf - 1.0);
+        (var / nf).sqrt()
+    });
+    (mean, se)
+}
+
+/// Probability that the scene's distance sampler lands in the truly lit part of the ray (star
+/// at the disk centre).
+fn lit_hit_probability(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
+    use crate::distance::PreparedDistance;
+    use crate::distance::shadow::lit_intervals;
+    use crate::math::quadrature::integrate;
+    let atm = &s.atmosphere;
+    let ps = PathSpectra::new(s, SampledWavelengths::monochromatic(lambda));
+    let Some(iv) = atm.interval(ray) else {
+        return 0.0;
+    };
+    let prep = PreparedDistance::new(s.sampler, atm, &ps.k, ray, iv, s.star.dir, s.shadow_radius);
+    let lit = lit_intervals(ray, iv.t0, iv.t1, s.star.dir, atm.planet_radius);
+    lit.intervals[..lit.count]
+        .iter()
+        .map(|&(a, b)| integrate(|t| prep.pdf(atm, &ps.k, ray, t)[0], a, b, 1e-6, 0.0))
+        .sum()
+}
+
+/// The per-sample standard deviation of the estimator at one wavelength, with the star
+/// direction held at the disk centre, by quadrature: `Var = ∫ g(t)²/p(t) dt − (∫ g dt)²` with
+/// `g = T σ_s p T_star V E`. Deterministic, so it sees the rare large samples that a finite
+/// Monte Carlo run of NDS or free flight may miss.
+fn estimator_std(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
+    use crate::distance::PreparedDistance;
+    use crate::distance::shadow::lit_intervals;
+    use crate::math::quadrature::integrate;
+    let atm = &s.atmosphere;
+    let ps = PathSpectra::new(s, SampledWavelengths::monochromatic(lambda));
+    let iv = atm.interval(ray).unwrap();
+    let omega = s.star.dir;
+    let prep = PreparedDistance::new(s.sampler, atm, &ps.k, ray, iv, omega, s.shadow_radius);
+    let mu = omega.dot(ray.dir);
+    let g = |t: f64| {
+        let x = ray.at(t);
+        let d = atm.densities(x.length());
+        let sc: f64 = (0..ps.k.count)
+            .map(|c| ps.k.sigma_s[c][0] * d[c] * atm.constituents[c].phase.eval(mu))
+            .sum();
+        let sr = Ray::new(x, omega);
+        let top = intersect_sphere(&sr, atm.top_radius).unwrap().1;
+        let tau =
+            atm.optical_depth(ray, iv.t0, t, &ps.k)[0] + atm.optical_depth(&sr, 0.0, top, &ps.k)[0];
+        sc * (-tau).exp() * ps.irradiance[0]
+    };
+    let lit = lit_intervals(ray, iv.t0, iv.t1, omega, atm.planet_radius);
+    let (mut m1, mut m2) = (0.0, 0.0);
+    for &(a, b) in &lit.intervals[..lit.count] {
+        m1 += integrate(g, a, b, 1e-9, 0.0);
+        m2 += integrate(
+            |t| g(t).powi(2) / prep.pdf(atm, &ps.k, ray, t)[0],
+            a,
+            b,
+            1e-9,
+            0.0,
+        );
+    }
+    (m2 - m1 * m1).max(0.0).sqrt()
+}
+
+#[test]
+fn estimators_are_unbiased_on_all_lines_of_sight() {
+    let configs: [(&str, &[&str]); 4] = [
+        ("free-flight", &["render.sampler=free-flight"]),
+        ("nds", &["render.sampler=nds"]),
+        ("shadow-aware", &["render.sampler=shadow-aware"]),
+        (
+            "shadow-aware, hero pdf",
+            &["render.sampler=shadow-aware", "render.mis=hero"],
+        ),
+    ];
+    for (li, &(star_el, alt, el, az)) in LINES.iter().enumerate() {
+        let base = line_scene(star_el, alt, &[]);
+        let ray = line_ray(&base, el, az);
+        let reference = WL.map(|l| reference_single(&base, &ray, l, DiskRule::default()));
+        for (ci, (name, extra)) in configs.iter().enumerate() {
+            let s = line_scene(star_el, alt, extra);
+            // The baselines are heavy-tailed at dusk (rare hits of the lit part): more samples.
+            let n = if name.starts_with("shadow-aware") {
+                6000
+            } else {
+                60_000
+            };
+            let (mean, se) = estimate(&s, &ray, n, (li * 10 + ci) as u64);
+            // Where a technique is expected to reach the lit part of the ray fewer than three
+            // times in n samples (free flight looking away from the star at dusk), its sample
+            // is uninformative: it may be all zeros, with a zero standard error.
+            let rare = n as f64 * lit_hit_probability(&s, &ray, 550.0) < 3.0;
+            for j in 0..4 {
+                let diff = (mean[j] - reference[j]).abs();
+                let slack = if rare { reference[j] } else { 0.0 };
+                assert!(
+                    diff <= 4.0 * se[j] + 1e-4 * reference[j] + slack + 1e-300,
+                    "{name}, line {li} {:?}, λ = {}: mean {:.6e} ± {:.2e}, reference {:.6e}",
+                    LINES[li],
+                    WL[j],
+                    mean[j],
+                    se[j],
+                    reference[j]
+                );
+            }
+        }
+    }
+}
+
+/// Brute force: midpoint rule along the ray with visibility traced per point against the
+/// sphere, camera transmittance accumulated from the midpoint densities, and star
+/// transmittance by a midpoint sum along the star ray: no Chapman function, no cylinder.
+fn brute_force(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
+    let atm = &s.atmosphere;
+    let k = atm.coefficients(&SampledWavelengths::monochromatic(lambda));
+    let sig = |x: DVec3| {
+        let d = atm.densities(x.length());
+        let (mut ss, mut st) = (0.0, 0.0);
+        for c in 0..k.count {
+            ss += k.sigma_s[c][0] * d[c] * atm.constituents[c].phase.eval(s.star.dir.dot(ray.dir));
+            st += k.sigma_t[c][0] * d[c];
+        }
+        (ss, st)
+    };
+    let iv = atm.interval(ray).unwrap();
+    let n = 6000;
+    let h = (iv.t1 - iv.t0) / n as f64;
+    let (mut tau, mut total) = (0.0, 0.0);
+    for i in 0..n {
+        let x = ray.at(iv.t0 + (i as f64 + 0.5) * h);
+        let (ss, st) = sig(x);
+        let tau_mid = tau + 0.5 * st * h;
+        tau += st * h;
+        let sray = Ray::new(x, s.star.dir);
+        if matches!(intersect_sphere(&sray, atm.planet_radius), Some((g0, _)) if g0 > 0.0) {
+            continue;
+        }
+        let top = intersect_sphere(&sray, atm.top_radius).unwrap().1;
+        let m = 3000;
+        let hs = top / m as f64;
+        let tau_star: f64 = (0..m)
+            .map(|j| sig(sray.at((j as f64 + 0.5) * hs)).1 * hs)
+            .sum();
+        total += ss * (-(tau_mid + tau_star)).exp() * h;
+    }
+    total
+}
+
+#[test]
+fn reference_agrees_with_brute_force_quadrature() {
+    for &(star_el, alt, el, az) in &[LINES[0], LINES[3], LINES[5], LINES[8], LINES[11]] {
+        let s = line_scene(star_el, alt, &[]);
+        let ray = line_ray(&s, el, az);
+        for lambda in [440.0, 680.0] {
+            let r = reference_single(&s, &ray, lambda, DiskRule::Point);
+            let b = brute_force(&s, &ray, lambda);
+            assert!(
+                (r - b).abs() <= 2e-3 * b.abs() + 1e-12,
+                "{:?} λ {lambda}: reference {r:.6e}, brute force {b:.6e}",
+                (star_el, alt, el, az)
+            );
+        }
+    }
+}
+
+#[test]
+fn reference_disk_rule_has_converged() {
+    // Doubling the disk rule changes the reference by far less than 1e-4.
+    for &(star_el, alt, el, az) in &[LINES[3], LINES[8], LINES[12]] {
+        let s = line_scene(star_el, alt, &[]);
+        let ray = line_ray(&s, el, az);
+        let a = reference_single(&s, &ray, 550.0, DiskRule::default());
+        let b = reference_single(
+            &s,
+            &ray,
+            550.0,
+            DiskRule::Disk {
+                radial: 8,
+                azimuthal: 16,
+            },
+        );
+        assert!((a - b).abs() <= 1e-4 * b.abs() + 1e-300, "{a:e} vs {b:e}");
+    }
+}
+
+/// At dusk, shadow-aware sampling has a much smaller standard error than NDS at equal sample
+/// count where the shadow covers much of the ray. Prints the measured ratios of per-sample
+/// standard deviations (550 nm, star at the disk centre, by quadrature), and checks one of
+/// them against Monte Carlo.
+#[test]
+fn shadow_aware_beats_nds_at_dusk() {
+    let mut ratios = Vec::new();
+    for li in 3..LINES.len() {
+        let (star_el, alt, el, az) = LINES[li];
+        if star_el > 0.0 {
+            continue;
+        }
+        let nds = line_scene(
+            star_el,
+            alt,
+            &["render.sampler=nds", "star.angular_radius_deg=1e-6"],
+        );
+        let sa = line_scene(
+            star_el,
+            alt,
+            &[
+                "render.sampler=shadow-aware",
+                "star.angular_radius_deg=1e-6",
+            ],
+        );
+        let ray = line_ray(&nds, el, az);
+        let (s_n, s_s) = (
+            estimator_std(&nds, &ray, 550.0),
+            estimator_std(&sa, &ray, 550.0),
+        );
+        if s_n == 0.0 {
+            continue;
+        }
+        ratios.push((li, s_s / s_n));
+    }
+    eprintln!("stderr ratio shadow-aware / nds at 550 nm by line of sight: {ratios:?}");
+    for (li, r) in &ratios {
+        assert!(
+            *r <= 1.0 + 1e-6,
+            "line {li}: shadow-aware noisier than NDS ({r})"
+        );
+        // Looking across and away from the star from the ground, the camera sits in the shadow.
+        if [4, 5].contains(li) {
+            assert!(*r < 0.2, "line {li}: ratio {r}");
+        }
+    }
+    // Monte Carlo agrees with the quadrature variance for shadow-aware on line 4.
+    let (star_el, alt, el, az) = LINES[4];
+    let sa = line_scene(
+        star_el,
+        alt,
+        &[
+            "render.sampler=shadow-aware",
+            "star.angular_radius_deg=1e-6",
+        ],
+    );
+    let ray = line_ray(&sa, el, az);
+    let (_, se) = estimate(&sa, &ray, 20_000, 5);
+    let mc_std = se[1] * (20_000f64).sqrt();
+    let q_std = estimator_std(&sa, &ray, 550.0);
+    assert!(
+        (mc_std / q_std - 1.0).abs() < 0.1,
+        "MC std {mc_std:e} vs quadrature {q_std:e}"
+    );
+}
+
+#[test]
+fn day_lines_see_no_shadow_gain() {
+    // In daylight nothing is shadowed, so shadow-aware and NDS draw the same distances.
+    let (star_el, alt, el, az) = LINES[1];
+    let nds = line_scene(star_el, alt, &["render.sampler=nds"]);
+    let sa = line_scene(star_el, alt, &["render.sampler=shadow-aware"]);
+    let ray = line_ray(&nds, el, az);
+    let (m_n, _) = estimate(&nds, &ray, 500, 3);
+    let (m_s, _) = estimate(&sa, &ray, 500, 3);
+    for j in 0..4 {
+        assert!(
+            (m_n[j] - m_s[j]).abs() <= 1e-9 * m_n[j],
+            "{} vs {}",
+            m_n[j],
+            m_s[j]
+        );
+    }
+}
+
+#[test]
+fn fully_shadowed_rays_cost_nothing_and_return_zero() {
+    // Deep twilight, looking down from 10 km away from the star: all in shadow.
+    let s = line_scene(-12.0, 10_000.0, &["render.sampler=shadow-aware"]);
+    let ray = line_ray(&s, -30.0, 180.0);
+    let (m, se) = estimate(&s, &ray, 100, 1);
+    assert_eq!((m, se), ([0.0; 4], [0.0; 4]));
+    assert_eq!(reference_single(&s, &ray, 550.0, DiskRule::default()), 0.0);
+    let _ = DistanceSamplerKind::ALL;
+}

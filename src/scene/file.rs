@@ -1,0 +1,287 @@
+//! The scene file's schema. Units: metres, degrees, nanometres. Defaults are the paper's
+//! simple model on Earth (see `scenes/fig1.toml` for a documented example).
+
+use crate::atmosphere::{DensityProfile, SpectralCoefficient};
+use crate::distance::DistanceSamplerKind;
+use crate::integrator::HeroMis;
+use crate::light::{Irradiance, SUN_ANGULAR_RADIUS_RAD};
+use crate::phase::PhaseFunction;
+use serde::{Deserialize, Serialize};
+
+/// A whole scene file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    #[serde(default)]
+    pub planet: PlanetSection,
+    #[serde(default)]
+    pub star: StarSection,
+    pub atmosphere: AtmosphereSection,
+    #[serde(default)]
+    pub camera: CameraSection,
+    #[serde(default)]
+    pub render: RenderSection,
+}
+
+/// `[planet]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlanetSection {
+    /// Radius of the ground sphere (m). Default: Earth's mean radius, 6,371 km.
+    pub radius_m: f64,
+    /// Lowest elevation of the terrain relative to `radius_m` (m, ≤ 0): the shadow cylinder's
+    /// radius is `radius_m + lowest_elevation_m`. −8848 gives the conservative (Everest) cylinder.
+    pub lowest_elevation_m: f64,
+}
+impl Default for PlanetSection {
+    fn default() -> Self {
+        PlanetSection {
+            radius_m: 6_371_000.0,
+            lowest_elevation_m: 0.0,
+        }
+    }
+}
+
+/// `[star]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StarSection {
+    /// Elevation of the star's centre above the camera's horizon (degrees, −90 … 90).
+    pub elevation_deg: f64,
+    /// Azimuth of the star (degrees, from +x towards +y).
+    pub azimuth_deg: f64,
+    /// Angular radius of the disk (degrees, 0 < r ≤ 10). Default: the Sun, 4.65 mrad.
+    pub angular_radius_deg: f64,
+    /// `"solar"` (ASTM G173) or `"unit"` (1 W m⁻² nm⁻¹).
+    pub irradiance: Irradiance,
+}
+impl Default for StarSection {
+    fn default() -> Self {
+        StarSection {
+            elevation_deg: -5.711,
+            azimuth_deg: 0.0,
+            angular_radius_deg: SUN_ANGULAR_RADIUS_RAD.to_degrees(),
+            irradiance: Irradiance::Solar,
+        }
+    }
+}
+
+/// `[atmosphere]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AtmosphereSection {
+    /// Altitude of the top of the atmosphere (m).
+    pub top_altitude_m: f64,
+    /// The constituents, as `[[atmosphere.constituent]]` tables.
+    #[serde(default)]
+    pub constituent: Vec<ConstituentSection>,
+}
+
+/// `[[atmosphere.constituent]]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConstituentSection {
+    pub name: String,
+    /// Density profile: `{ type = "exponential" | "constant" | "tent", ... }`.
+    pub density: DensityProfile,
+    /// Scattering coefficient at reference density: `{ type = "rayleigh" | "angstrom" | "ozone", ... }`.
+    #[serde(default)]
+    pub scattering: Option<SpectralCoefficient>,
+    /// Absorption coefficient at reference density.
+    #[serde(default)]
+    pub absorption: Option<SpectralCoefficient>,
+    /// Phase function: `{ type = "rayleigh" | "isotropic" | "henyey-greenstein" | "cornette-shanks" | "liu", g = … }`.
+    #[serde(default = "isotropic")]
+    pub phase: PhaseFunction,
+}
+fn isotropic() -> PhaseFunction {
+    PhaseFunction::Isotropic
+}
+
+/// Camera projections.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CameraKind {
+    /// Full sphere of directions, longitude across and latitude down (as in the paper).
+    Equirectangular,
+    /// Upper hemisphere, zenith at the centre, equidistant in zenith angle.
+    Fisheye,
+    /// Perspective view with a field of view, heading and pitch.
+    Pinhole,
+}
+
+/// `[camera]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CameraSection {
+    /// Altitude above the ground (m, > 0).
+    pub altitude_m: f64,
+    #[serde(rename = "type")]
+    pub kind: CameraKind,
+    /// Image width and height (pixels).
+    pub width: u32,
+    pub height: u32,
+    /// Pinhole: horizontal field of view (degrees, 0 < fov < 180).
+    pub fov_deg: f64,
+    /// Pinhole: heading relative to the star's azimuth (degrees; 0 looks towards the star).
+    /// Equirectangular and fisheye: azimuth of the image centre relative to the star.
+    pub heading_deg: f64,
+    /// Pinhole: pitch above the horizon (degrees, −90 … 90).
+    pub pitch_deg: f64,
+}
+impl Default for CameraSection {
+    fn default() -> Self {
+        CameraSection {
+            altitude_m: 1.0,
+            kind: CameraKind::Equirectangular,
+            width: 192,
+            height: 96,
+            fov_deg: 60.0,
+            heading_deg: 0.0,
+            pitch_deg: 10.0,
+        }
+    }
+}
+
+/// `[render]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RenderSection {
+    /// Distance sampler: `"free-flight"`, `"nds"` or `"shadow-aware"`.
+    pub sampler: DistanceSamplerKind,
+    /// Hero-wavelength weighting: `"balance"` (MIS over the four wavelengths) or `"hero"`.
+    pub mis: HeroMis,
+    /// Render a single wavelength (nm, 360–830) instead of the visible spectrum.
+    pub wavelength_nm: Option<f64>,
+    /// Samples per pixel (> 0).
+    pub spp: u32,
+    /// Seed of every random stream.
+    pub seed: u64,
+    /// Exposure in EV relative to the automatic exposure (PNG only).
+    pub exposure_ev: f64,
+}
+impl Default for RenderSection {
+    fn default() -> Self {
+        RenderSection {
+            sampler: DistanceSamplerKind::ShadowAware,
+            mis: HeroMis::Balance,
+            wavelength_nm: None,
+            spp: 16,
+            seed: 0,
+            exposure_ev: 0.0,
+        }
+    }
+}
+
+fn check(ok: bool, key: &str, value: impl std::fmt::Display, allowed: &str) -> Result<(), String> {
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("{key} = {value}: {allowed}"))
+    }
+}
+
+impl SceneFile {
+    /// Range checks; the message names the key, its value and what is allowed.
+    pub fn validate(&self) -> Result<(), String> {
+        let p = &self.planet;
+        check(
+            p.radius_m > 0.0 && p.radius_m.is_finite(),
+            "planet.radius_m",
+            p.radius_m,
+            "must be a positive number of metres",
+        )?;
+        check(
+            p.lowest_elevation_m <= 0.0 && p.lowest_elevation_m > -p.radius_m,
+            "planet.lowest_elevation_m",
+            p.lowest_elevation_m,
+            "must be ≤ 0 and above the planet centre",
+        )?;
+        let s = &self.star;
+        check(
+            (-90.0..=90.0).contains(&s.elevation_deg),
+            "star.elevation_deg",
+            s.elevation_deg,
+            "must be between -90 and 90 degrees",
+        )?;
+        check(
+            s.azimuth_deg.is_finite(),
+            "star.azimuth_deg",
+            s.azimuth_deg,
+            "must be a finite number of degrees",
+        )?;
+        check(
+            s.angular_radius_deg > 0.0 && s.angular_radius_deg <= 10.0,
+            "star.angular_radius_deg",
+            s.angular_radius_deg,
+            "must be in (0, 10] degrees",
+        )?;
+        let a = &self.atmosphere;
+        check(
+            a.top_altitude_m > 0.0 && a.top_altitude_m.is_finite(),
+            "atmosphere.top_altitude_m",
+            a.top_altitude_m,
+            "must be a positive number of metres",
+        )?;
+        check(
+            !a.constituent.is_empty(),
+            "atmosphere.constituent",
+            "[]",
+            "needs at least one [[atmosphere.constituent]]",
+        )?;
+        let c = &self.camera;
+        check(
+            c.altitude_m > 0.0 && c.altitude_m.is_finite(),
+            "camera.altitude_m",
+            c.altitude_m,
+            "must be above the ground (> 0 m)",
+        )?;
+        check(
+            c.width > 0,
+            "camera.width",
+            c.width,
+            "must be at least 1 pixel",
+        )?;
+        check(
+            c.height > 0,
+            "camera.height",
+            c.height,
+            "must be at least 1 pixel",
+        )?;
+        check(
+            c.fov_deg > 0.0 && c.fov_deg < 180.0,
+            "camera.fov_deg",
+            c.fov_deg,
+            "must be in (0, 180) degrees",
+        )?;
+        check(
+            (-90.0..=90.0).contains(&c.pitch_deg),
+            "camera.pitch_deg",
+            c.pitch_deg,
+            "must be between -90 and 90 degrees",
+        )?;
+        check(
+            c.heading_deg.is_finite(),
+            "camera.heading_deg",
+            c.heading_deg,
+            "must be a finite number of degrees",
+        )?;
+        let r = &self.render;
+        check(r.spp > 0, "render.spp", r.spp, "must be at least 1")?;
+        if let Some(l) = r.wavelength_nm {
+            check(
+                (360.0..=830.0).contains(&l),
+                "render.wavelength_nm",
+                l,
+                "must be between 360 and 830 nm",
+            )?;
+        }
+        check(
+            r.exposure_ev.is_finite(),
+            "render.exposure_ev",
+            r.exposure_ev,
+            "must be a finite number",
+        )?;
+        Ok(())
+    }
+}
