@@ -20,11 +20,46 @@
 #![allow(clippy::excessive_precision)]
 
 pub mod atmosphere;
+pub mod camera;
+pub mod cli;
 pub mod distance;
+pub mod film;
 pub mod integrator;
 pub mod light;
 pub mod math;
 pub mod phase;
+pub mod probe;
+pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod spectral;
+
+/// An error for the command line: a message and the exit status (2 for bad input, 1 for a
+/// failure while working).
+#[derive(Debug)]
+pub struct CliError {
+    pub message: String,
+    pub code: u8,
+}
+
+impl CliError {
+    /// Bad input: exit status 2.
+    pub fn input(message: String) -> Self {
+        CliError { message, code: 2 }
+    }
+    /// A failure while working (I/O): exit status 1.
+    pub fn failure(message: String) -> Self {
+        CliError { message, code: 1 }
+    }
+}
+
+/// Sets the worker thread count of the global pool (once per process).
+pub fn set_threads(n: usize) -> Result<(), CliError> {
+    if n == 0 {
+        return Err(CliError::input("--threads 0: must be at least 1".to_string()));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build_global()
+        .map_err(|e| CliError::failure(format!("cannot start {n} threads: {e}")))
+}

@@ -1,0 +1,80 @@
+//! OpenEXR output (and input, for round trips) via the `exr` crate: 32-bit float channels
+//! `R, G, B` (linear sRGB / Rec. 709 primaries, the radiometric units of the scene) and the
+//! per-pixel standard error of the mean as `stderr.R, stderr.G, stderr.B`, plus a sample-count
+//! channel `spp`. Metadata go into the header as text attributes (`dusk.*`).
+//! Written to a temporary file in the same directory, then renamed, so no half-written image
+//! is ever left under the final name.
+
+use super::Film;
+use exr::prelude::*;
+use std::path::Path;
+
+/// Writes `film` to `path` atomically, with `metadata` as `dusk.<key>` text attributes.
+pub fn write_exr(film: &Film, path: &Path, metadata: &[(&str, String)]) -> std::result::Result<(), String> {
+    let size = (film.width as usize, film.height as usize);
+    let channel = |name: &str, f: &dyn Fn(&super::PixelStats) -> f32| {
+        AnyChannel::new(name, FlatSamples::F32(film.pixels.iter().map(f).collect()))
+    };
+    let channels = vec![
+        channel("R", &|p| p.mean[0] as f32),
+        channel("G", &|p| p.mean[1] as f32),
+        channel("B", &|p| p.mean[2] as f32),
+        channel("stderr.R", &|p| p.stderr()[0] as f32),
+        channel("stderr.G", &|p| p.stderr()[1] as f32),
+        channel("stderr.B", &|p| p.stderr()[2] as f32),
+        channel("spp", &|p| p.n as f32),
+    ];
+    let mut attrs = LayerAttributes::named("dusk");
+    attrs.software_name = Some(Text::from(format!("dusk {}", env!("CARGO_PKG_VERSION")).as_str()));
+    for (k, v) in metadata {
+        attrs
+            .other
+            .insert(Text::from(format!("dusk.{k}").as_str()), AttributeValue::Text(Text::from(v.as_str())));
+    }
+    let layer = Layer::new(size, attrs, Encoding::SMALL_LOSSLESS, AnyChannels::sort(SmallVec::from_vec(channels)));
+    let image = Image::from_layer(layer);
+    let tmp = super::png_io::temporary_path(path);
+    image
+        .write()
+        .to_file(&tmp)
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        format!("cannot write {}: {e}", path.display())
+    })
+}
+
+/// Reads the named float channels of the first layer of an EXR file (row-major).
+pub fn read_exr_channels(path: &Path, names: &[&str]) -> std::result::Result<Vec<Vec<f32>>, String> {
+    let image = read_all_flat_layers_from_file(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let layer = image.layer_data.first().ok_or("no layer")?;
+    names
+        .iter()
+        .map(|n| {
+            let ch = layer
+                .channel_data
+                .list
+                .iter()
+                .find(|c| c.name.to_string() == *n)
+                .ok_or_else(|| format!("no channel {n}"))?;
+            Ok(ch.sample_data.values_as_f32().collect())
+        })
+        .collect()
+}
+
+/// Reads the `dusk.<key>` text attributes of an EXR file.
+pub fn read_exr_metadata(path: &Path) -> std::result::Result<Vec<(String, String)>, String> {
+    let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| e.to_string())?;
+    let header = meta.headers.first().ok_or("no header")?;
+    let mut out: Vec<(String, String)> = header
+        .own_attributes
+        .other
+        .iter()
+        .filter_map(|(k, v)| match v {
+            AttributeValue::Text(t) => Some((k.to_string(), t.to_string())),
+            _ => None,
+        })
+        .collect();
+    out.sort();
+    Ok(out)
+}

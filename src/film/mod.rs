@@ -1,0 +1,126 @@
+//! The film: accumulates spectral samples per pixel as linear sRGB (via CIE 1931 XYZ), with a
+//! running mean and variance (Welford), and writes OpenEXR and tone-mapped PNG images.
+//!
+//! A spectral sample with radiances `L_j` at wavelengths `λ_j` drawn with pdfs `p_j` becomes
+//! `XYZ = (1/N) Σ_j L_j (x̄, ȳ, z̄)(λ_j) / p_j / ∫ȳ` — normalised so that a spectrally flat
+//! radiance of 1 W m⁻² sr⁻¹ nm⁻¹ has Y = 1 — and then linear sRGB (Rec. 709 primaries, D65).
+//! A monochromatic render stores the radiance itself in all three channels.
+
+pub mod exr_io;
+pub mod png_io;
+pub mod tonemap;
+
+use crate::spectral::color::xyz_to_linear_srgb;
+use crate::spectral::table::{cie_xyz, cie_y_integral};
+use crate::spectral::{N_LAMBDA, SampledSpectrum, SampledWavelengths};
+
+/// Running statistics of one pixel (linear sRGB).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PixelStats {
+    pub n: u32,
+    pub mean: [f64; 3],
+    /// Sum of squared deviations (Welford's M2).
+    pub m2: [f64; 3],
+}
+
+impl PixelStats {
+    /// Adds one sample.
+    #[inline]
+    pub fn add(&mut self, rgb: [f64; 3]) {
+        self.n += 1;
+        let n = self.n as f64;
+        for c in 0..3 {
+            let d = rgb[c] - self.mean[c];
+            self.mean[c] += d / n;
+            self.m2[c] += d * (rgb[c] - self.mean[c]);
+        }
+    }
+
+    /// Standard error of the mean per channel (0 with fewer than two samples).
+    pub fn stderr(&self) -> [f64; 3] {
+        if self.n < 2 {
+            return [0.0; 3];
+        }
+        let n = self.n as f64;
+        self.m2.map(|m| (m / (n - 1.0) / n).sqrt())
+    }
+}
+
+/// Linear sRGB of one spectral sample.
+#[inline]
+pub fn sample_to_rgb(wl: &SampledWavelengths, l: SampledSpectrum) -> [f64; 3] {
+    if wl.is_monochromatic() {
+        let v = l[0];
+        return [v, v, v];
+    }
+    let mut xyz = [0.0; 3];
+    for j in 0..N_LAMBDA {
+        if wl.pdf[j] > 0.0 && l[j] != 0.0 {
+            let cmf = cie_xyz(wl.lambda[j]);
+            for c in 0..3 {
+                xyz[c] += l[j] * cmf[c] / wl.pdf[j];
+            }
+        }
+    }
+    let norm = 1.0 / (N_LAMBDA as f64 * cie_y_integral());
+    xyz_to_linear_srgb(xyz.map(|v| v * norm))
+}
+
+/// An image of pixel statistics, row-major from the top-left.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Film {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<PixelStats>,
+}
+
+impl Film {
+    pub fn new(width: u32, height: u32) -> Self {
+        Film { width, height, pixels: vec![PixelStats::default(); (width * height) as usize] }
+    }
+
+    /// Pixel means as linear sRGB.
+    pub fn rgb(&self) -> Vec<[f64; 3]> {
+        self.pixels.iter().map(|p| p.mean).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Stream;
+
+    #[test]
+    fn welford_matches_two_pass() {
+        let mut p = PixelStats::default();
+        let xs = [1.0, 4.0, 2.0, 8.0, 5.0];
+        for x in xs {
+            p.add([x, 2.0 * x, 0.0]);
+        }
+        let mean = xs.iter().sum::<f64>() / 5.0;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 4.0;
+        assert!((p.mean[0] - mean).abs() < 1e-12 && (p.stderr()[0] - (var / 5.0).sqrt()).abs() < 1e-12);
+        assert!((p.stderr()[1] - 2.0 * (var / 5.0).sqrt()).abs() < 1e-12);
+    }
+
+    /// Spectral white furnace: a flat spectrum of 1 averages to Y = 1 and to the sRGB of the
+    /// equal-energy white (X = Y = Z = 1) under hero-wavelength sampling.
+    #[test]
+    fn flat_spectrum_averages_to_equal_energy_white() {
+        let mut s = Stream::new(1, 2, 3);
+        let mut p = PixelStats::default();
+        let n = 200_000;
+        let mut y = 0.0;
+        for _ in 0..n {
+            let wl = SampledWavelengths::sample_visible(s.uniform());
+            let rgb = sample_to_rgb(&wl, SampledSpectrum::splat(1.0));
+            p.add(rgb);
+            y += 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
+        }
+        let want = xyz_to_linear_srgb([1.0, 1.0, 1.0]);
+        for c in 0..3 {
+            assert!((p.mean[c] - want[c]).abs() < 4.0 * p.stderr()[c] + 2e-3, "{:?} vs {want:?}", p.mean);
+        }
+        assert!((y / n as f64 - 1.0).abs() < 0.01);
+    }
+}

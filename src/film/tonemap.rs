@@ -1,0 +1,70 @@
+//! Tone mapping for the PNG: automatic exposure, an exposure offset in EV, a filmic curve, and
+//! the sRGB transfer function.
+//!
+//! * **Exposure.** Twilight skies are orders of magnitude darker than day skies, so a fixed
+//!   exposure is useless. The automatic exposure maps the log-average luminance of the lit
+//!   pixels (Reinhard et al. 2002, "Photographic tone reproduction") to middle grey 0.18;
+//!   `exposure_ev` multiplies by `2^EV` on top.
+//! * **Curve.** The ACES filmic fit of Narkowicz (2015),
+//!   `f(x) = x(2.51x + 0.03) / (x(2.43x + 0.59) + 0.14)`, applied per channel: a toe, a soft
+//!   shoulder, and white at about x = 10.
+//! * **Encoding.** The sRGB curve (IEC 61966-2-1), then 8 bits.
+
+use crate::spectral::color::srgb_encode;
+
+/// Luminance of linear sRGB (Rec. 709).
+#[inline]
+pub fn luminance(rgb: [f64; 3]) -> f64 {
+    0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]
+}
+
+/// The automatic exposure multiplier: 0.18 over the log-average luminance of the pixels with
+/// positive luminance (1 if there are none).
+pub fn auto_exposure(pixels: &[[f64; 3]]) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    // Pixels darker than 1e-6 of the brightest are ignored (the ground, the night side).
+    let max = pixels.iter().map(|p| luminance(*p)).fold(0.0f64, f64::max);
+    for p in pixels {
+        let y = luminance(*p);
+        if y > 1e-6 * max && y.is_finite() {
+            sum += y.ln();
+            n += 1;
+        }
+    }
+    if n == 0 { 1.0 } else { 0.18 / (sum / n as f64).exp() }
+}
+
+/// ACES filmic approximation (Narkowicz 2015), clamped to [0, 1].
+#[inline]
+pub fn filmic(x: f64) -> f64 {
+    let x = x.max(0.0);
+    (x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14)).clamp(0.0, 1.0)
+}
+
+/// Tone-maps linear sRGB pixels to 8-bit sRGB with the given exposure multiplier.
+pub fn to_srgb8(pixels: &[[f64; 3]], exposure: f64) -> Vec<u8> {
+    let mut out = Vec::with_capacity(pixels.len() * 3);
+    for p in pixels {
+        for c in p {
+            let v = srgb_encode(filmic(c * exposure));
+            out.push((v * 255.0 + 0.5).clamp(0.0, 255.0) as u8);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn curve_and_exposure() {
+        assert_eq!(filmic(0.0), 0.0);
+        assert!(filmic(100.0) > 0.99 && filmic(0.18) > 0.1 && filmic(0.18) < 0.3);
+        // Uniform image of luminance L: exposure 0.18 / L, scale-invariant.
+        let e1 = auto_exposure(&[[1e-3; 3]; 4]);
+        assert!((e1 * 1e-3 - 0.18).abs() < 1e-9);
+        let bytes = to_srgb8(&[[0.0; 3], [1e9; 3]], 1.0);
+        assert_eq!(bytes, vec![0, 0, 0, 255, 255, 255]);
+    }
+}
