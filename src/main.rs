@@ -31,23 +31,43 @@ fn load(args: &SceneArgs) -> Result<Scene, dusk::CliError> {
 fn run_probe(a: ProbeArgs) -> Result<(), dusk::CliError> {
     let scene = load(&a.scene)?;
     if !(360.0..=830.0).contains(&a.wavelength) {
-        return Err(dusk::CliError::input(format!("--wavelength {}: must be between 360 and 830 nm", a.wavelength)));
+        return Err(dusk::CliError::input(format!(
+            "--wavelength {}: must be between 360 and 830 nm",
+            a.wavelength
+        )));
     }
     if !(-90.0..=90.0).contains(&a.elevation) {
-        return Err(dusk::CliError::input(format!("--elevation {}: must be between -90 and 90 degrees", a.elevation)));
+        return Err(dusk::CliError::input(format!(
+            "--elevation {}: must be between -90 and 90 degrees",
+            a.elevation
+        )));
     }
     if a.samples == 0 {
-        return Err(dusk::CliError::input("--samples 0: must be at least 1".to_string()));
+        return Err(dusk::CliError::input(
+            "--samples 0: must be at least 1".to_string(),
+        ));
     }
     let r = dusk::probe::probe(&scene, a.elevation, a.azimuth, a.wavelength, a.samples);
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&r).expect("probe result serialises"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&r).expect("probe result serialises")
+        );
     } else {
         println!("scene      {}", scene.source);
-        println!("view       elevation {}°, azimuth {}° from the star, {} nm", r.elevation_deg, r.azimuth_deg, r.wavelength_nm);
-        println!("radiance   {:.6e} ± {:.2e} (1 stderr) {}", r.radiance, r.stderr, r.units);
+        println!(
+            "view       elevation {}°, azimuth {}° from the star, {} nm",
+            r.elevation_deg, r.azimuth_deg, r.wavelength_nm
+        );
+        println!(
+            "radiance   {:.6e} ± {:.2e} (1 stderr) {}",
+            r.radiance, r.stderr, r.units
+        );
         println!("reference  {:.6e}", r.reference);
-        println!("samples    {} in {:.3} s with {}", r.samples, r.seconds, r.sampler);
+        println!(
+            "samples    {} in {:.3} s with {}",
+            r.samples, r.seconds, r.sampler
+        );
     }
     Ok(())
 }

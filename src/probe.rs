@@ -1,9 +1,9 @@
 //! `dusk probe`: the radiance along one line of sight, by Monte Carlo (with its standard
 //! error) and by the deterministic reference, at one wavelength.
 
+use crate::integrator::PathSpectra;
 use crate::integrator::reference::{DiskRule, reference_single};
 use crate::integrator::single::single_scattering;
-use crate::integrator::PathSpectra;
 use crate::math::Ray;
 use crate::sampling::Stream;
 use crate::scene::Scene;
@@ -31,9 +31,18 @@ const CHUNK: u64 = 4096;
 
 /// Estimates the radiance arriving at the camera from direction (elevation, azimuth relative
 /// to the star) at `lambda_nm`.
-pub fn probe(scene: &Scene, elevation_deg: f64, azimuth_deg: f64, lambda_nm: f64, samples: u64) -> ProbeResult {
+pub fn probe(
+    scene: &Scene,
+    elevation_deg: f64,
+    azimuth_deg: f64,
+    lambda_nm: f64,
+    samples: u64,
+) -> ProbeResult {
     let start = std::time::Instant::now();
-    let ray = Ray::new(scene.camera_position(), scene.view_direction(elevation_deg, azimuth_deg));
+    let ray = Ray::new(
+        scene.camera_position(),
+        scene.view_direction(elevation_deg, azimuth_deg),
+    );
     let ps = PathSpectra::new(scene, SampledWavelengths::monochromatic(lambda_nm));
     let seed = scene.file.render.seed;
     let chunks = samples.div_ceil(CHUNK);
@@ -50,10 +59,16 @@ pub fn probe(scene: &Scene, elevation_deg: f64, azimuth_deg: f64, lambda_nm: f64
             (s, s2)
         })
         .collect();
-    let (sum, sum2) = partial.iter().fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+    let (sum, sum2) = partial
+        .iter()
+        .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
     let n = samples as f64;
     let mean = sum / n;
-    let var = if samples > 1 { ((sum2 - n * mean * mean) / (n - 1.0)).max(0.0) } else { 0.0 };
+    let var = if samples > 1 {
+        ((sum2 - n * mean * mean) / (n - 1.0)).max(0.0)
+    } else {
+        0.0
+    };
     let seconds = start.elapsed().as_secs_f64();
     let reference = reference_single(scene, &ray, lambda_nm, DiskRule::default());
     let units = match scene.star.irradiance {

@@ -83,7 +83,10 @@ impl Camera {
     pub fn equirect_pixel(&self, elevation_deg: f64, azimuth_deg: f64) -> (f64, f64) {
         let mut dx = (azimuth_deg - self.heading_deg) / 360.0;
         dx -= dx.round();
-        ((0.5 - dx) * self.width as f64, (90.0 - elevation_deg) / 180.0 * self.height as f64)
+        (
+            (0.5 - dx) * self.width as f64,
+            (90.0 - elevation_deg) / 180.0 * self.height as f64,
+        )
     }
 }
 
@@ -95,7 +98,15 @@ mod tests {
     use super::*;
 
     fn scene(kind: &str) -> Scene {
-        Scene::load(None, &[format!("camera.type={kind}"), "camera.width=64".into(), "camera.height=32".into()]).unwrap()
+        Scene::load(
+            None,
+            &[
+                format!("camera.type={kind}"),
+                "camera.width=64".into(),
+                "camera.height=32".into(),
+            ],
+        )
+        .unwrap()
     }
 
     #[test]
@@ -112,7 +123,17 @@ mod tests {
 
     #[test]
     fn fisheye_centre_is_zenith_and_corners_are_empty() {
-        let c = Camera::from_scene(&Scene::load(None, &["camera.type=fisheye".into(), "camera.width=32".into(), "camera.height=32".into()]).unwrap());
+        let c = Camera::from_scene(
+            &Scene::load(
+                None,
+                &[
+                    "camera.type=fisheye".into(),
+                    "camera.width=32".into(),
+                    "camera.height=32".into(),
+                ],
+            )
+            .unwrap(),
+        );
         assert!((c.generate_ray(16, 16, [0.0, 0.0]).unwrap().dir.z - 1.0).abs() < 1e-12);
         assert!(c.generate_ray(0, 0, [0.0, 0.0]).is_none());
         // Top edge of the disk: horizon towards the star.
@@ -122,7 +143,17 @@ mod tests {
 
     #[test]
     fn pinhole_looks_along_heading_and_pitch() {
-        let s = Scene::load(None, &["camera.type=pinhole".into(), "camera.pitch_deg=30".into(), "camera.heading_deg=90".into(), "camera.width=20".into(), "camera.height=10".into()]).unwrap();
+        let s = Scene::load(
+            None,
+            &[
+                "camera.type=pinhole".into(),
+                "camera.pitch_deg=30".into(),
+                "camera.heading_deg=90".into(),
+                "camera.width=20".into(),
+                "camera.height=10".into(),
+            ],
+        )
+        .unwrap();
         let c = Camera::from_scene(&s);
         let d = c.generate_ray(10, 5, [0.0, 0.0]).unwrap().dir;
         let want = direction_from_elevation_azimuth(30.0, 90.0);

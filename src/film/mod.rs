@@ -76,7 +76,11 @@ pub struct Film {
 
 impl Film {
     pub fn new(width: u32, height: u32) -> Self {
-        Film { width, height, pixels: vec![PixelStats::default(); (width * height) as usize] }
+        Film {
+            width,
+            height,
+            pixels: vec![PixelStats::default(); (width * height) as usize],
+        }
     }
 
     /// Pixel means as linear sRGB.
@@ -99,7 +103,9 @@ mod tests {
         }
         let mean = xs.iter().sum::<f64>() / 5.0;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 4.0;
-        assert!((p.mean[0] - mean).abs() < 1e-12 && (p.stderr()[0] - (var / 5.0).sqrt()).abs() < 1e-12);
+        assert!(
+            (p.mean[0] - mean).abs() < 1e-12 && (p.stderr()[0] - (var / 5.0).sqrt()).abs() < 1e-12
+        );
         assert!((p.stderr()[1] - 2.0 * (var / 5.0).sqrt()).abs() < 1e-12);
     }
 
@@ -119,7 +125,11 @@ mod tests {
         }
         let want = xyz_to_linear_srgb([1.0, 1.0, 1.0]);
         for c in 0..3 {
-            assert!((p.mean[c] - want[c]).abs() < 4.0 * p.stderr()[c] + 2e-3, "{:?} vs {want:?}", p.mean);
+            assert!(
+                (p.mean[c] - want[c]).abs() < 4.0 * p.stderr()[c] + 2e-3,
+                "{:?} vs {want:?}",
+                p.mean
+            );
         }
         assert!((y / n as f64 - 1.0).abs() < 0.01);
     }

@@ -3,8 +3,9 @@
 //!
 //! * **Exposure.** Twilight skies are orders of magnitude darker than day skies, so a fixed
 //!   exposure is useless. The automatic exposure maps the log-average luminance of the lit
-//!   pixels (Reinhard et al. 2002, "Photographic tone reproduction") to middle grey 0.18;
-//!   `exposure_ev` multiplies by `2^EV` on top.
+//!   pixels (Reinhard et al. 2002, "Photographic tone reproduction") to middle grey 0.18, but
+//!   no further than putting the 99th-percentile luminance at 4.0 (filmic 0.93), so that the
+//!   bright band towards the star keeps its colour; `exposure_ev` multiplies by `2^EV` on top.
 //! * **Curve.** The ACES filmic fit of Narkowicz (2015),
 //!   `f(x) = x(2.51x + 0.03) / (x(2.43x + 0.59) + 0.14)`, applied per channel: a toe, a soft
 //!   shoulder, and white at about x = 10.
@@ -18,20 +19,22 @@ pub fn luminance(rgb: [f64; 3]) -> f64 {
     0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]
 }
 
-/// The automatic exposure multiplier: 0.18 over the log-average luminance of the pixels with
-/// positive luminance (1 if there are none).
+/// The automatic exposure multiplier (see the module notes); 1 for a black image.
 pub fn auto_exposure(pixels: &[[f64; 3]]) -> f64 {
-    let (mut sum, mut n) = (0.0, 0usize);
     // Pixels darker than 1e-6 of the brightest are ignored (the ground, the night side).
     let max = pixels.iter().map(|p| luminance(*p)).fold(0.0f64, f64::max);
-    for p in pixels {
-        let y = luminance(*p);
-        if y > 1e-6 * max && y.is_finite() {
-            sum += y.ln();
-            n += 1;
-        }
+    let mut lit: Vec<f64> = pixels
+        .iter()
+        .map(|p| luminance(*p))
+        .filter(|&y| y > 1e-6 * max && y.is_finite())
+        .collect();
+    if lit.is_empty() {
+        return 1.0;
     }
-    if n == 0 { 1.0 } else { 0.18 / (sum / n as f64).exp() }
+    lit.sort_by(f64::total_cmp);
+    let log_average = (lit.iter().map(|y| y.ln()).sum::<f64>() / lit.len() as f64).exp();
+    let p99 = lit[((lit.len() - 1) as f64 * 0.99) as usize];
+    (0.18 / log_average).min(4.0 / p99)
 }
 
 /// ACES filmic approximation (Narkowicz 2015), clamped to [0, 1].

@@ -2,6 +2,7 @@
 //! seeded by `(pixel index, sample index, seed)`, so the image is bit-identical for any
 //! thread count. Also the `dusk render` command: scene, output checks, progress, images.
 
+use crate::CliError;
 use crate::camera::Camera;
 use crate::cli::RenderArgs;
 use crate::film::exr_io::write_exr;
@@ -13,7 +14,6 @@ use crate::integrator::single::single_scattering;
 use crate::sampling::Stream;
 use crate::scene::Scene;
 use crate::spectral::SampledWavelengths;
-use crate::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -23,10 +23,20 @@ const TILE: u32 = 16;
 
 /// Adds samples `first..end` (per pixel) of the scene to `film`. Calling it for consecutive
 /// ranges gives the same image as one call for the whole range.
-pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, progress: Option<&ProgressBar>) {
+pub fn render_samples(
+    scene: &Scene,
+    film: &mut Film,
+    first: u32,
+    end: u32,
+    progress: Option<&ProgressBar>,
+) {
     let camera = Camera::from_scene(scene);
     let (w, h) = camera.resolution();
-    assert_eq!((w, h), (film.width, film.height), "film and camera sizes differ");
+    assert_eq!(
+        (w, h),
+        (film.width, film.height),
+        "film and camera sizes differ"
+    );
     let seed = scene.file.render.seed;
     let mono = scene.file.render.wavelength_nm;
     let tiles_x = w.div_ceil(TILE);
@@ -55,7 +65,10 @@ pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, prog
                             }
                             None => [0.0; 3],
                         };
-                        debug_assert!(rgb.iter().all(|v| v.is_finite()), "non-finite pixel sample {rgb:?}");
+                        debug_assert!(
+                            rgb.iter().all(|v| v.is_finite()),
+                            "non-finite pixel sample {rgb:?}"
+                        );
                         stats.add(rgb);
                     }
                     out.push(stats);
@@ -95,12 +108,24 @@ pub fn render(scene: &Scene, progress: Option<&ProgressBar>) -> Film {
 /// `PATH.exr` and `PATH.png` for `--out PATH` (a trailing `.exr` or `.png` is dropped).
 pub fn output_paths(out: &Path) -> (PathBuf, PathBuf) {
     let s = out.to_string_lossy();
-    let base = s.strip_suffix(".exr").or_else(|| s.strip_suffix(".png")).unwrap_or(&s).to_string();
-    (PathBuf::from(format!("{base}.exr")), PathBuf::from(format!("{base}.png")))
+    let base = s
+        .strip_suffix(".exr")
+        .or_else(|| s.strip_suffix(".png"))
+        .unwrap_or(&s)
+        .to_string();
+    (
+        PathBuf::from(format!("{base}.exr")),
+        PathBuf::from(format!("{base}.png")),
+    )
 }
 
 /// Writes the EXR (with metadata) and the tone-mapped PNG of a rendered film.
-pub fn write_images(scene: &Scene, film: &Film, out: &Path, seconds: f64) -> Result<(PathBuf, PathBuf), String> {
+pub fn write_images(
+    scene: &Scene,
+    film: &Film,
+    out: &Path,
+    seconds: f64,
+) -> Result<(PathBuf, PathBuf), String> {
     let (exr, png) = output_paths(out);
     let r = &scene.file.render;
     let scene_toml = toml::to_string(&scene.file).unwrap_or_default();
@@ -111,7 +136,11 @@ pub fn write_images(scene: &Scene, film: &Film, out: &Path, seconds: f64) -> Res
         ("spp", r.spp.to_string()),
         ("seed", r.seed.to_string()),
         ("render_seconds", format!("{seconds:.3}")),
-        ("units", "linear Rec.709 (sRGB) primaries from CIE XYZ; Y = radiance for a flat spectrum".to_string()),
+        (
+            "units",
+            "linear Rec.709 (sRGB) primaries from CIE XYZ; Y = radiance for a flat spectrum"
+                .to_string(),
+        ),
     ];
     write_exr(film, &exr, &meta)?;
     let rgb = film.rgb();
@@ -135,14 +164,18 @@ pub fn run_cli(a: RenderArgs) -> Result<(), CliError> {
     if let Some(h) = a.height {
         overrides.push(format!("camera.height={h}"));
     }
-    let scene = Scene::load(a.scene.scene.as_deref(), &overrides).map_err(|e| CliError::input(e.0))?;
+    let scene =
+        Scene::load(a.scene.scene.as_deref(), &overrides).map_err(|e| CliError::input(e.0))?;
     let (exr, png) = output_paths(&a.out);
     check_writable(&exr).map_err(CliError::input)?;
     check_writable(&png).map_err(CliError::input)?;
 
     let c = &scene.file.camera;
     let bar = ProgressBar::new(tile_count(c.width, c.height));
-    bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} tiles, {elapsed} elapsed, {eta} left").expect("valid template"));
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} tiles, {elapsed} elapsed, {eta} left")
+            .expect("valid template"),
+    );
     let start = Instant::now();
     let film = render(&scene, Some(&bar));
     let seconds = start.elapsed().as_secs_f64();

@@ -1,0 +1,208 @@
+//! End-to-end tests of the `dusk` binary: the render and probe commands, bad input, atomic
+//! output, and thread-count independence.
+
+use dusk::film::exr_io::{read_exr_channels, read_exr_metadata};
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn dusk(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dusk"))
+        .args(args)
+        .output()
+        .expect("run dusk")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect()
+}
+
+const TINY: [&str; 6] = ["--width", "16", "--height", "8", "--spp", "4"];
+
+#[test]
+fn render_writes_exr_and_png_with_metadata() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sky");
+    let mut args = vec!["render", "--out", out.to_str().unwrap()];
+    args.extend(TINY);
+    let o = dusk(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        summary.contains("4 spp") && summary.contains("samples/s"),
+        "{summary}"
+    );
+    let mut files = files_in(dir.path());
+    files.sort();
+    assert_eq!(files, vec!["sky.exr", "sky.png"]);
+    let meta = read_exr_metadata(&dir.path().join("sky.exr")).unwrap();
+    let get = |k: &str| meta.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
+    assert_eq!(get("dusk.sampler").as_deref(), Some("shadow-aware"));
+    assert_eq!(get("dusk.spp").as_deref(), Some("4"));
+    assert_eq!(get("dusk.seed").as_deref(), Some("0"));
+    assert!(
+        get("dusk.render_seconds").is_some()
+            && get("dusk.scene_toml").unwrap().contains("[atmosphere]")
+    );
+}
+
+#[test]
+fn images_are_identical_for_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut channels = Vec::new();
+    for t in ["1", "2"] {
+        let out = dir.path().join(format!("t{t}"));
+        let mut args = vec![
+            "render",
+            "scenes/fig5.toml",
+            "--threads",
+            t,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(["--width", "40", "--height", "20", "--spp", "3"]);
+        let o = dusk(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        channels.push(
+            read_exr_channels(
+                &dir.path().join(format!("t{t}.exr")),
+                &["R", "G", "B", "stderr.R"],
+            )
+            .unwrap(),
+        );
+    }
+    let bits = |c: &Vec<Vec<f32>>| c.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&channels[0]), bits(&channels[1]));
+    assert!(channels[0][0].iter().any(|&v| v > 0.0));
+}
+
+/// Every bad input exits with status 2, names the problem, and writes nothing.
+#[test]
+fn bad_input_is_reported_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad_scene = dir.path().join("bad.toml");
+    let text = dusk::scene::DEFAULT_SCENE.replace("[camera]\n", "[camera]\nzoom = 2\n");
+    std::fs::write(&bad_scene, text).unwrap();
+    let out = dir.path().join("img");
+    let out_s = out.to_str().unwrap();
+    let bad = bad_scene.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (
+            vec!["render", bad],
+            vec!["bad.toml", "unknown field", "zoom"],
+        ),
+        (
+            vec!["render", "--set", "star.elevation_deg=\"low\""],
+            vec!["star", "elevation_deg", "invalid type"],
+        ),
+        (
+            vec!["render", "--set", "planet.radius_m=-1"],
+            vec!["planet.radius_m", "-1", "positive"],
+        ),
+        (
+            vec!["render", "--set", "star.elevation_deg=95"],
+            vec!["star.elevation_deg", "95", "between -90 and 90"],
+        ),
+        (
+            vec!["render", "--spp", "0"],
+            vec!["render.spp", "0", "at least 1"],
+        ),
+        (
+            vec!["render", "--width", "0"],
+            vec!["camera.width", "0", "at least 1"],
+        ),
+        (
+            vec!["render", "--set", "camera.altitude_m=-5"],
+            vec!["camera.altitude_m", "-5", "above the ground"],
+        ),
+        (
+            vec!["render", "--sampler", "magic"],
+            vec!["magic", "free-flight", "nds", "shadow-aware"],
+        ),
+        (
+            vec!["render", "scenes/no-such-scene.toml"],
+            vec!["no-such-scene.toml", "cannot read"],
+        ),
+        (
+            vec!["probe", "--wavelength", "1000"],
+            vec!["--wavelength", "1000", "360 and 830"],
+        ),
+        (vec!["probe", "--bogus"], vec!["--bogus"]),
+    ];
+    for (mut args, wants) in cases {
+        let is_render = args[0] == "render";
+        if is_render {
+            args.extend(["--out", out_s]);
+        }
+        let o = dusk(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let msg = stderr(&o);
+        for w in wants {
+            assert!(msg.contains(w), "{args:?}: message {msg:?} lacks {w:?}");
+        }
+        let files: Vec<String> = files_in(dir.path())
+            .into_iter()
+            .filter(|f| f != "bad.toml")
+            .collect();
+        assert!(files.is_empty(), "{args:?} left {files:?}");
+    }
+}
+
+#[test]
+fn unwritable_output_is_reported_before_rendering() {
+    let o = dusk(&["render", "--out", "/nonexistent-dir/sky", "--spp", "100000"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("cannot write the output /nonexistent-dir/sky.exr"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn probe_prints_json_for_the_default_scene_and_a_file() {
+    for args in [
+        vec!["probe", "--json", "--samples", "2000", "--elevation", "5"],
+        vec![
+            "probe",
+            "scenes/fig10.toml",
+            "--json",
+            "--samples",
+            "2000",
+            "--sampler",
+            "nds",
+            "--azimuth",
+            "-90",
+        ],
+    ] {
+        let o = dusk(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        for k in [
+            "radiance",
+            "stderr",
+            "reference",
+            "samples",
+            "seconds",
+            "sampler",
+        ] {
+            assert!(v.get(k).is_some(), "missing {k} in {v}");
+        }
+        let (m, se, r) = (
+            v["radiance"].as_f64().unwrap(),
+            v["stderr"].as_f64().unwrap(),
+            v["reference"].as_f64().unwrap(),
+        );
+        assert!(r > 0.0 && (m - r).abs() < 4.0 * se + 1e-4 * r, "{v}");
+        assert_eq!(v["samples"].as_u64(), Some(2000));
+    }
+    let o = dusk(&["probe", "--json", "--samples", "10", "--sampler", "nds"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["sampler"], "nds");
+}
