@@ -110,8 +110,8 @@ fn exr_round_trips() {
     write_exr(&film, &path, &[("sampler", "shadow-aware".into())]).unwrap();
     let ch = read_exr_channels(&path, &["R", "G", "B", "stderr.G", "spp"]).unwrap();
     for (i, p) in film.pixels.iter().enumerate() {
-        for c in 0..3 {
-            assert_eq!(ch[c][i], p.mean[c] as f32);
+        for (c, channel) in ch.iter().take(3).enumerate() {
+            assert_eq!(channel[i], p.mean[c] as f32);
         }
         assert_eq!(ch[3][i], p.stderr()[1] as f32);
         assert_eq!(ch[4][i], 5.0);
