@@ -18,6 +18,10 @@ pub enum Command {
     Render(RenderArgs),
     /// Radiance along one line of sight: Monte Carlo estimate, standard error and reference.
     Probe(ProbeArgs),
+    /// Convergence study: MAE against spp and seconds for each sampler, CSV, plots, summary.
+    Converge(ConvergeArgs),
+    /// Equal-time renders of the same scene with several samplers, side by side.
+    Compare(CompareArgs),
 }
 
 fn parse_sampler(s: &str) -> Result<DistanceSamplerKind, String> {
@@ -94,4 +98,52 @@ pub struct ProbeArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ConvergeArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Comma-separated samplers, e.g. nds,shadow-aware,free-flight.
+    #[arg(long, default_value = "nds,shadow-aware")]
+    pub samplers: String,
+    /// Largest samples per pixel (passes double up to it).
+    #[arg(long, default_value_t = 64)]
+    pub max_spp: u32,
+    /// Output directory (created if missing).
+    #[arg(long, default_value = "converge")]
+    pub out: PathBuf,
+    /// Reference image (EXR with R, G, B) instead of the computed, cached one.
+    #[arg(long)]
+    pub reference: Option<PathBuf>,
+    /// Image width (overrides camera.width).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height (overrides camera.height).
+    #[arg(long)]
+    pub height: Option<u32>,
+}
+
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Comma-separated samplers, e.g. nds,shadow-aware.
+    #[arg(long, default_value = "nds,shadow-aware")]
+    pub samplers: String,
+    /// Render-time budget per technique (seconds).
+    #[arg(long, default_value_t = 10.0)]
+    pub seconds: f64,
+    /// Output directory (created if missing).
+    #[arg(long, default_value = "compare")]
+    pub out: PathBuf,
+    /// Reference image (EXR with R, G, B) instead of the computed, cached one.
+    #[arg(long)]
+    pub reference: Option<PathBuf>,
+    /// Image width (overrides camera.width).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height (overrides camera.height).
+    #[arg(long)]
+    pub height: Option<u32>,
 }

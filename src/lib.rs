@@ -33,6 +33,7 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod spectral;
+pub mod study;
 
 /// An error for the command line: a message and the exit status (2 for bad input, 1 for a
 /// failure while working).

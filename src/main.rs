@@ -2,7 +2,7 @@
 //! Bad input (flags, scene keys, values) exits with status 2 and one clear message.
 
 use clap::Parser;
-use dusk::cli::{Cli, Command, ProbeArgs, SceneArgs};
+use dusk::cli::{Cli, Command, CompareArgs, ConvergeArgs, ProbeArgs, SceneArgs};
 use dusk::scene::Scene;
 use std::process::ExitCode;
 
@@ -11,6 +11,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Probe(a) => run_probe(a),
         Command::Render(a) => dusk::render::run_cli(a),
+        Command::Converge(a) => run_converge(a),
+        Command::Compare(a) => run_compare(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -69,5 +71,90 @@ fn run_probe(a: ProbeArgs) -> Result<(), dusk::CliError> {
             r.samples, r.seconds, r.sampler
         );
     }
+    Ok(())
+}
+
+fn sized(
+    args: &SceneArgs,
+    width: Option<u32>,
+    height: Option<u32>,
+) -> Result<Scene, dusk::CliError> {
+    let mut a = args.clone();
+    if let Some(w) = width {
+        a.set.push(format!("camera.width={w}"));
+    }
+    if let Some(h) = height {
+        a.set.push(format!("camera.height={h}"));
+    }
+    load(&a)
+}
+
+fn run_converge(a: ConvergeArgs) -> Result<(), dusk::CliError> {
+    let samplers = dusk::study::parse_samplers(&a.samplers).map_err(dusk::CliError::input)?;
+    if a.max_spp == 0 {
+        return Err(dusk::CliError::input(
+            "--max-spp 0: must be at least 1".to_string(),
+        ));
+    }
+    let scene = sized(&a.scene, a.width, a.height)?;
+    let s = dusk::study::converge::converge(
+        &scene,
+        &samplers,
+        a.max_spp,
+        &a.out,
+        a.reference.as_deref(),
+    )
+    .map_err(dusk::CliError::failure)?;
+    println!(
+        "convergence study of {} ({}x{}), baseline {}, target MAE {:.4e}",
+        s.scene, s.width, s.height, s.baseline, s.target_mae
+    );
+    println!(
+        "{:<14} {:>6} {:>9} {:>11} {:>13} {:>9} {:>9} {:>11}",
+        "technique", "spp", "seconds", "MAE", "t(target) s", "speed-up", "cost/spp", "efficiency"
+    );
+    for t in &s.techniques {
+        println!(
+            "{:<14} {:>6} {:>9.2} {:>11.4e} {:>12.2}{} {:>9.2} {:>9.3} {:>11.2}",
+            t.technique,
+            t.spp,
+            t.seconds,
+            t.mae,
+            t.time_to_error,
+            if t.extrapolated { "*" } else { " " },
+            t.time_to_error_speedup,
+            t.cost_per_sample_ratio,
+            t.efficiency_ratio
+        );
+    }
+    println!(
+        "(* extrapolated with MAE ∝ time^-1/2) wrote {}/convergence.csv, convergence.svg, convergence.png, summary.json",
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn run_compare(a: CompareArgs) -> Result<(), dusk::CliError> {
+    let samplers = dusk::study::parse_samplers(&a.samplers).map_err(dusk::CliError::input)?;
+    if a.seconds.is_nan() || a.seconds <= 0.0 {
+        return Err(dusk::CliError::input(format!(
+            "--seconds {}: must be positive",
+            a.seconds
+        )));
+    }
+    let scene = sized(&a.scene, a.width, a.height)?;
+    let entries =
+        dusk::study::compare::compare(&scene, &samplers, a.seconds, &a.out, a.reference.as_deref())
+            .map_err(dusk::CliError::failure)?;
+    for e in &entries {
+        println!(
+            "{:<14} {:>6} spp in {:>6.2} s: MAE {:.4e}, RMSE {:.4e}",
+            e.technique, e.spp, e.seconds, e.mae, e.rmse
+        );
+    }
+    println!(
+        "wrote {}/compare.png, compare.json and one EXR per technique",
+        a.out.display()
+    );
     Ok(())
 }

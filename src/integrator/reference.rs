@@ -10,12 +10,11 @@
 //! option uses the disk centre alone.
 
 use crate::distance::shadow::lit_intervals;
-use crate::math::quadrature::{gauss_legendre, integrate};
+use crate::math::quadrature::{gauss_legendre, integrate_many};
 use crate::math::sphere::intersect_sphere;
 use crate::math::{DVec3, Ray};
 use crate::sampling::warp::direction_about;
 use crate::scene::Scene;
-use crate::spectral::SampledWavelengths;
 use std::f64::consts::PI;
 
 /// How the star's disk is integrated.
@@ -63,37 +62,65 @@ pub fn disk_directions(scene: &Scene, rule: DiskRule) -> Vec<(DVec3, f64)> {
 
 /// Single-scattered radiance (W m⁻² sr⁻¹ nm⁻¹) along `-ray.dir` at `lambda_nm`, by quadrature.
 pub fn reference_single(scene: &Scene, ray: &Ray, lambda_nm: f64, rule: DiskRule) -> f64 {
+    reference_single_spectrum(scene, ray, &[lambda_nm], rule)[0]
+        * scene.star.irradiance.eval(lambda_nm)
+}
+
+/// Single-scattered radiance per unit star irradiance (sr⁻¹) at many wavelengths at once: the
+/// columns along the ray are wavelength-independent, so one adaptive quadrature of the
+/// vector-valued integrand serves every wavelength.
+pub fn reference_single_spectrum(
+    scene: &Scene,
+    ray: &Ray,
+    lambdas: &[f64],
+    rule: DiskRule,
+) -> Vec<f64> {
     let atm = &scene.atmosphere;
+    let n = lambdas.len();
+    let mut total = vec![0.0; n];
     let Some(iv) = atm.interval(ray) else {
-        return 0.0;
+        return total;
     };
-    let wl = SampledWavelengths::monochromatic(lambda_nm);
-    let k = atm.coefficients(&wl);
-    let e = scene.star.irradiance.eval(lambda_nm);
-    let mut total = 0.0;
+    // Per constituent and wavelength: σ_s and σ_t at reference density.
+    let nc = atm.constituents.len();
+    let coef = |f: &dyn Fn(&crate::atmosphere::Constituent, f64) -> f64| -> Vec<Vec<f64>> {
+        atm.constituents
+            .iter()
+            .map(|c| lambdas.iter().map(|&l| f(c, l)).collect())
+            .collect()
+    };
+    let sigma_s = coef(&|c, l| c.scattering.map_or(0.0, |s| s.eval(l)));
+    let sigma_t = coef(&|c, l| {
+        c.scattering.map_or(0.0, |s| s.eval(l)) + c.absorption.map_or(0.0, |a| a.eval(l))
+    });
+    let (r0, mu0) = ray.origin_radius_mu();
+    let (r1, mu1) = crate::atmosphere::density::radius_mu(r0, mu0, iv.t0);
     for (omega, weight) in disk_directions(scene, rule) {
         let mu = omega.dot(ray.dir);
         let phase: Vec<f64> = atm.constituents.iter().map(|c| c.phase.eval(mu)).collect();
-        let integrand = |t: f64| {
+        let integrand = |t: f64, out: &mut [f64]| {
             let x = ray.at(t);
             let d = atm.densities(x.length());
-            let mut s = 0.0;
-            for c in 0..k.count {
-                s += k.sigma_s[c][0] * d[c] * phase[c];
-            }
-            if s == 0.0 {
-                return 0.0;
-            }
             let to_star = Ray::new(x, omega);
             let t_top =
                 intersect_sphere(&to_star, atm.top_radius).map_or(0.0, |(_, t1)| t1.max(0.0));
-            let tau = atm.optical_depth(ray, iv.t0, t, &k)[0]
-                + atm.optical_depth(&to_star, 0.0, t_top, &k)[0];
-            s * (-tau).exp() * e
+            let cam = atm.columns_r_mu(r1, mu1, t - iv.t0);
+            let star = atm.columns(&to_star, 0.0, t_top);
+            for (i, o) in out.iter_mut().enumerate() {
+                let (mut s, mut tau) = (0.0, 0.0);
+                for c in 0..nc {
+                    s += sigma_s[c][i] * d[c] * phase[c];
+                    tau += sigma_t[c][i] * (cam[c] + star[c]);
+                }
+                *o = if s > 0.0 { s * (-tau).exp() } else { 0.0 };
+            }
         };
         let lit = lit_intervals(ray, iv.t0, iv.t1, omega, atm.planet_radius);
         for &(a, b) in &lit.intervals[..lit.count] {
-            total += weight * integrate(integrand, a, b, 1e-7, 0.0);
+            let v = integrate_many(integrand, n, a, b, 1e-7, 0.0);
+            for i in 0..n {
+                total[i] += weight * v[i];
+            }
         }
     }
     total

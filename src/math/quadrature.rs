@@ -115,6 +115,87 @@ pub fn integrate(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, rel_tol: f64, ab
     pieces.iter().map(|p| p.2).sum()
 }
 
+/// [`integrate`] for a vector-valued integrand: `f(x, out)` fills `out` (length `n`). Bisects
+/// the piece with the largest relative error indicator (the maximum over components of the
+/// piece's error over the component's running total) until every component meets `rel_tol`
+/// (or `abs_tol`), or 2000 pieces.
+pub fn integrate_many(
+    mut f: impl FnMut(f64, &mut [f64]),
+    n: usize,
+    a: f64,
+    b: f64,
+    rel_tol: f64,
+    abs_tol: f64,
+) -> Vec<f64> {
+    let mut total = vec![0.0; n];
+    if b == a || n == 0 {
+        return total;
+    }
+    let mut buf = vec![0.0; n];
+    let mut rule = |pa: f64, pb: f64, buf: &mut [f64]| -> (Vec<f64>, Vec<f64>) {
+        let c = 0.5 * (pa + pb);
+        let h = 0.5 * (pb - pa);
+        let mut k = vec![0.0; n];
+        let mut g = vec![0.0; n];
+        f(c, buf);
+        for i in 0..n {
+            k[i] += WGK[7] * buf[i];
+            g[i] += WG[3] * buf[i];
+        }
+        for j in 0..7 {
+            for x in [c - h * XGK[j], c + h * XGK[j]] {
+                f(x, buf);
+                for i in 0..n {
+                    k[i] += WGK[j] * buf[i];
+                    if j % 2 == 1 {
+                        g[i] += WG[j / 2] * buf[i];
+                    }
+                }
+            }
+        }
+        let err = (0..n).map(|i| ((k[i] - g[i]) * h).abs()).collect();
+        (k.iter().map(|v| v * h).collect(), err)
+    };
+    let (v, e) = rule(a, b, &mut buf);
+    let mut pieces = vec![(a, b, v, e)];
+    loop {
+        for t in total.iter_mut() {
+            *t = 0.0;
+        }
+        for p in &pieces {
+            for i in 0..n {
+                total[i] += p.2[i];
+            }
+        }
+        let score = |e: &Vec<f64>| {
+            (0..n)
+                .map(|i| e[i] / abs_tol.max(rel_tol * total[i].abs()).max(f64::MIN_POSITIVE))
+                .fold(0.0, f64::max)
+        };
+        let worst: f64 = (0..n)
+            .map(|i| {
+                pieces.iter().map(|p| p.3[i]).sum::<f64>()
+                    / abs_tol.max(rel_tol * total[i].abs()).max(f64::MIN_POSITIVE)
+            })
+            .fold(0.0, f64::max);
+        if worst <= 1.0 || pieces.len() >= 2000 {
+            return total;
+        }
+        let (k, _) = pieces
+            .iter()
+            .enumerate()
+            .map(|(k, p)| (k, score(&p.3)))
+            .max_by(|x, y| x.1.total_cmp(&y.1))
+            .expect("at least one piece");
+        let (pa, pb, _, _) = pieces.swap_remove(k);
+        let m = 0.5 * (pa + pb);
+        let (v1, e1) = rule(pa, m, &mut buf);
+        let (v2, e2) = rule(m, pb, &mut buf);
+        pieces.push((pa, m, v1, e1));
+        pieces.push((m, pb, v2, e2));
+    }
+}
+
 /// Gauss-Legendre nodes and weights of order `n` on [-1, 1].
 pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
     let mut x = vec![0.0; n];
@@ -179,6 +260,24 @@ mod tests {
         let (x, w) = gauss_legendre(24);
         let s: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(46)).sum();
         assert!((s - 2.0 / 47.0).abs() < 1e-13, "{s}");
+    }
+
+    #[test]
+    fn vector_quadrature_matches_scalar() {
+        let v = integrate_many(
+            |x, out| {
+                out[0] = x.exp();
+                out[1] = 1.0 / (1e-3 + x * x);
+            },
+            2,
+            0.0,
+            1.0,
+            1e-10,
+            0.0,
+        );
+        assert!((v[0] - (1f64.exp() - 1.0)).abs() < 1e-12);
+        let want = (1.0 / 1e-3f64.sqrt()).atan() / 1e-3f64.sqrt();
+        assert!((v[1] - want).abs() < 1e-8 * want, "{} {want}", v[1]);
     }
 
     #[test]

@@ -1,0 +1,129 @@
+//! `dusk compare`: equal-time renders of one scene with several techniques. Each technique
+//! renders in passes that double its sample count until its time budget is spent (the last
+//! pass is sized to the remaining time from the measured cost per sample); then each image is
+//! written as `DIR/<technique>.exr`, and `DIR/compare.png` shows the reference and every
+//! technique side by side, all at the reference's exposure, labelled with name, spp and MAE.
+
+use super::plot::{svg_to_png, write_text};
+use super::{image_errors, reference_image::load_or_compute};
+use crate::distance::DistanceSamplerKind;
+use crate::film::Film;
+use crate::film::exr_io::write_exr;
+use crate::film::tonemap::{auto_exposure, to_srgb8};
+use crate::render::render_samples;
+use crate::scene::Scene;
+use base64::Engine;
+use serde::Serialize;
+use std::path::Path;
+use std::time::Instant;
+
+/// The result for one technique.
+#[derive(Clone, Debug, Serialize)]
+pub struct CompareEntry {
+    pub technique: String,
+    pub spp: u32,
+    pub seconds: f64,
+    pub mae: f64,
+    pub rmse: f64,
+}
+
+/// Renders `scene` with `kind` for about `budget` seconds.
+pub fn render_for(scene: &Scene, kind: DistanceSamplerKind, budget: f64) -> (Film, u32, f64) {
+    let mut s = scene.clone();
+    s.sampler = kind;
+    s.file.render.sampler = kind;
+    let c = &s.file.camera;
+    let mut film = Film::new(c.width, c.height);
+    let (mut spp, mut seconds) = (0u32, 0.0f64);
+    let mut next = 1u32;
+    loop {
+        let start = Instant::now();
+        render_samples(&s, &mut film, spp, spp + next, None);
+        seconds += start.elapsed().as_secs_f64();
+        spp += next;
+        let per_spp = seconds / spp as f64;
+        let remaining = budget - seconds;
+        if remaining <= 0.5 * per_spp {
+            return (film, spp, seconds);
+        }
+        // Double, but never past what the remaining time allows.
+        next = spp.min((remaining / per_spp).round().max(1.0) as u32);
+    }
+}
+
+/// Runs the comparison and writes its files into `dir`.
+pub fn compare(
+    scene: &Scene,
+    samplers: &[DistanceSamplerKind],
+    budget: f64,
+    dir: &Path,
+    reference: Option<&Path>,
+) -> Result<Vec<CompareEntry>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let (reference_img, _) = load_or_compute(scene, dir, reference)?;
+    let (w, h) = (scene.file.camera.width, scene.file.camera.height);
+    let exposure = auto_exposure(&reference_img) * 2f64.powf(scene.file.render.exposure_ev);
+    let mut panels = vec![("reference".to_string(), to_srgb8(&reference_img, exposure))];
+    let mut entries = Vec::new();
+    for &kind in samplers {
+        let (film, spp, seconds) = render_for(scene, kind, budget);
+        let (mae, rmse) = image_errors(&film, &reference_img);
+        let meta = [
+            ("sampler", kind.name().to_string()),
+            ("spp", spp.to_string()),
+            ("render_seconds", format!("{seconds:.3}")),
+            ("scene", scene.source.clone()),
+        ];
+        write_exr(&film, &dir.join(format!("{}.exr", kind.name())), &meta)?;
+        panels.push((
+            format!("{} — {spp} spp, {seconds:.1} s, MAE {mae:.3e}", kind.name()),
+            to_srgb8(&film.rgb(), exposure),
+        ));
+        entries.push(CompareEntry {
+            technique: kind.name().into(),
+            spp,
+            seconds,
+            mae,
+            rmse,
+        });
+    }
+    write_text(
+        &dir.join("compare.json"),
+        &serde_json::to_string_pretty(&entries).expect("serialises"),
+    )?;
+
+    // Compose the panels side by side with labels underneath (an SVG with embedded PNGs).
+    let scale = (480.0 / w as f64).clamp(1.0, 4.0);
+    let (pw, ph) = (w as f64 * scale, h as f64 * scale);
+    let total_w = pw * panels.len() as f64 + 10.0 * (panels.len() as f64 + 1.0);
+    let mut svg = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{total_w}" height="{}" font-family="DejaVu Sans, sans-serif" font-size="13"><rect width="100%" height="100%" fill="white"/>"#,
+        ph + 40.0
+    );
+    for (i, (label, rgb)) in panels.iter().enumerate() {
+        let x = 10.0 + i as f64 * (pw + 10.0);
+        let png = encode_png(w, h, rgb)?;
+        let b64 = base64::engine::general_purpose::STANDARD.encode(png);
+        svg.push_str(&format!(
+            r#"<image x="{x}" y="8" width="{pw}" height="{ph}" style="image-rendering:pixelated" href="data:image/png;base64,{b64}"/><text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+            x + pw / 2.0,
+            ph + 28.0,
+            label.replace('&', "&amp;").replace('<', "&lt;")
+        ));
+    }
+    svg.push_str("</svg>");
+    svg_to_png(&svg, &dir.join("compare.png"))?;
+    Ok(entries)
+}
+
+fn encode_png(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut wr = enc.write_header().map_err(|e| e.to_string())?;
+        wr.write_image_data(rgb).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
