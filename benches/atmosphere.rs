@@ -2,9 +2,7 @@
 //! (one exponential layer, Rayleigh + Mie) model of the paper's Fig. 1.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use dusk::atmosphere::{
-    Atmosphere, Constituent, DensityProfile, MAX_CONSTITUENTS, SpectralCoefficient,
-};
+use dusk::atmosphere::{Atmosphere, Constituent, DensityProfile, MAX_CONSTITUENTS, SpectralCoefficient};
 use dusk::math::{DVec3, Ray};
 use dusk::phase::PhaseFunction;
 use dusk::spectral::SampledWavelengths;
@@ -37,8 +35,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("optical_depth_segment_4_wavelengths", |b| {
         b.iter(|| atm.optical_depth(black_box(&ray), black_box(iv.t0), black_box(iv.t1), &k))
     });
-    let w: [f64; MAX_CONSTITUENTS] =
-        std::array::from_fn(|i| if i < k.count { k.sigma_t[i][0] } else { 0.0 });
+    let w: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|i| if i < k.count { k.sigma_t[i][0] } else { 0.0 });
     let total = atm.optical_depth(&ray, iv.t0, iv.t1, &k)[0];
     c.bench_function("invert_optical_depth", |b| {
         b.iter(|| atm.invert(black_box(&ray), iv.t0, iv.t1, black_box(0.37 * total), &w))

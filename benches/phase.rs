@@ -9,10 +9,7 @@ fn bench(c: &mut Criterion) {
     let dir = DVec3::new(0.3, 0.4, 0.5).normalize();
     for (name, p) in [
         ("rayleigh", PhaseFunction::Rayleigh),
-        (
-            "henyey_greenstein",
-            PhaseFunction::HenyeyGreenstein { g: 0.76 },
-        ),
+        ("henyey_greenstein", PhaseFunction::HenyeyGreenstein { g: 0.76 }),
         ("cornette_shanks", PhaseFunction::CornetteShanks { g: 0.76 }),
         ("liu", PhaseFunction::Liu { g: 0.76 }),
     ] {

@@ -57,9 +57,7 @@ impl CliError {
 /// Sets the worker thread count of the global pool (once per process).
 pub fn set_threads(n: usize) -> Result<(), CliError> {
     if n == 0 {
-        return Err(CliError::input(
-            "--threads 0: must be at least 1".to_string(),
-        ));
+        return Err(CliError::input("--threads 0: must be at least 1".to_string()));
     }
     rayon::ThreadPoolBuilder::new()
         .num_threads(n)

@@ -45,16 +45,11 @@ fn run_probe(a: ProbeArgs) -> Result<(), dusk::CliError> {
         )));
     }
     if a.samples == 0 {
-        return Err(dusk::CliError::input(
-            "--samples 0: must be at least 1".to_string(),
-        ));
+        return Err(dusk::CliError::input("--samples 0: must be at least 1".to_string()));
     }
     let r = dusk::probe::probe(&scene, a.elevation, a.azimuth, a.wavelength, a.samples);
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&r).expect("probe result serialises")
-        );
+        println!("{}", serde_json::to_string_pretty(&r).expect("probe result serialises"));
     } else {
         println!("scene      {}", scene.source);
         println!(
@@ -66,19 +61,12 @@ fn run_probe(a: ProbeArgs) -> Result<(), dusk::CliError> {
             r.radiance, r.stderr, r.units
         );
         println!("reference  {:.6e}", r.reference);
-        println!(
-            "samples    {} in {:.3} s with {}",
-            r.samples, r.seconds, r.sampler
-        );
+        println!("samples    {} in {:.3} s with {}", r.samples, r.seconds, r.sampler);
     }
     Ok(())
 }
 
-fn sized(
-    args: &SceneArgs,
-    width: Option<u32>,
-    height: Option<u32>,
-) -> Result<Scene, dusk::CliError> {
+fn sized(args: &SceneArgs, width: Option<u32>, height: Option<u32>) -> Result<Scene, dusk::CliError> {
     let mut a = args.clone();
     if let Some(w) = width {
         a.set.push(format!("camera.width={w}"));
@@ -92,19 +80,11 @@ fn sized(
 fn run_converge(a: ConvergeArgs) -> Result<(), dusk::CliError> {
     let samplers = dusk::study::parse_samplers(&a.samplers).map_err(dusk::CliError::input)?;
     if a.max_spp == 0 {
-        return Err(dusk::CliError::input(
-            "--max-spp 0: must be at least 1".to_string(),
-        ));
+        return Err(dusk::CliError::input("--max-spp 0: must be at least 1".to_string()));
     }
     let scene = sized(&a.scene, a.width, a.height)?;
-    let s = dusk::study::converge::converge(
-        &scene,
-        &samplers,
-        a.max_spp,
-        &a.out,
-        a.reference.as_deref(),
-    )
-    .map_err(dusk::CliError::failure)?;
+    let s = dusk::study::converge::converge(&scene, &samplers, a.max_spp, &a.out, a.reference.as_deref())
+        .map_err(dusk::CliError::failure)?;
     println!(
         "convergence study of {} ({}x{}), baseline {}, target MAE {:.4e}",
         s.scene, s.width, s.height, s.baseline, s.target_mae
@@ -143,9 +123,8 @@ fn run_compare(a: CompareArgs) -> Result<(), dusk::CliError> {
         )));
     }
     let scene = sized(&a.scene, a.width, a.height)?;
-    let entries =
-        dusk::study::compare::compare(&scene, &samplers, a.seconds, &a.out, a.reference.as_deref())
-            .map_err(dusk::CliError::failure)?;
+    let entries = dusk::study::compare::compare(&scene, &samplers, a.seconds, &a.out, a.reference.as_deref())
+        .map_err(dusk::CliError::failure)?;
     for e in &entries {
         println!(
             "{:<14} {:>6} spp in {:>6.2} s: MAE {:.4e}, RMSE {:.4e}",

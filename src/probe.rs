@@ -31,13 +31,7 @@ const CHUNK: u64 = 4096;
 
 /// Estimates the radiance arriving at the camera from direction (elevation, azimuth relative
 /// to the star) at `lambda_nm`.
-pub fn probe(
-    scene: &Scene,
-    elevation_deg: f64,
-    azimuth_deg: f64,
-    lambda_nm: f64,
-    samples: u64,
-) -> ProbeResult {
+pub fn probe(scene: &Scene, elevation_deg: f64, azimuth_deg: f64, lambda_nm: f64, samples: u64) -> ProbeResult {
     let start = std::time::Instant::now();
     let ray = Ray::new(
         scene.camera_position(),
@@ -59,9 +53,7 @@ pub fn probe(
             (s, s2)
         })
         .collect();
-    let (sum, sum2) = partial
-        .iter()
-        .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+    let (sum, sum2) = partial.iter().fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
     let n = samples as f64;
     let mean = sum / n;
     let var = if samples > 1 {

@@ -34,10 +34,7 @@ fn render_writes_exr_and_png_with_metadata() {
     let o = dusk(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     let summary = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        summary.contains("4 spp") && summary.contains("samples/s"),
-        "{summary}"
-    );
+    assert!(summary.contains("4 spp") && summary.contains("samples/s"), "{summary}");
     let mut files = files_in(dir.path());
     files.sort();
     assert_eq!(files, vec!["sky.exr", "sky.png"]);
@@ -46,10 +43,7 @@ fn render_writes_exr_and_png_with_metadata() {
     assert_eq!(get("dusk.sampler").as_deref(), Some("shadow-aware"));
     assert_eq!(get("dusk.spp").as_deref(), Some("4"));
     assert_eq!(get("dusk.seed").as_deref(), Some("0"));
-    assert!(
-        get("dusk.render_seconds").is_some()
-            && get("dusk.scene_toml").unwrap().contains("[atmosphere]")
-    );
+    assert!(get("dusk.render_seconds").is_some() && get("dusk.scene_toml").unwrap().contains("[atmosphere]"));
 }
 
 #[test]
@@ -69,13 +63,7 @@ fn images_are_identical_for_any_thread_count() {
         args.extend(["--width", "40", "--height", "20", "--spp", "3"]);
         let o = dusk(&args);
         assert!(o.status.success(), "{}", stderr(&o));
-        channels.push(
-            read_exr_channels(
-                &dir.path().join(format!("t{t}.exr")),
-                &["R", "G", "B", "stderr.R"],
-            )
-            .unwrap(),
-        );
+        channels.push(read_exr_channels(&dir.path().join(format!("t{t}.exr")), &["R", "G", "B", "stderr.R"]).unwrap());
     }
     let bits = |c: &Vec<Vec<f32>>| c.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&channels[0]), bits(&channels[1]));
@@ -93,10 +81,7 @@ fn bad_input_is_reported_and_writes_nothing() {
     let out_s = out.to_str().unwrap();
     let bad = bad_scene.to_str().unwrap();
     let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
-        (
-            vec!["render", bad],
-            vec!["bad.toml", "unknown field", "zoom"],
-        ),
+        (vec!["render", bad], vec!["bad.toml", "unknown field", "zoom"]),
         (
             vec!["render", "--set", "star.elevation_deg=\"low\""],
             vec!["star", "elevation_deg", "invalid type"],
@@ -109,14 +94,8 @@ fn bad_input_is_reported_and_writes_nothing() {
             vec!["render", "--set", "star.elevation_deg=95"],
             vec!["star.elevation_deg", "95", "between -90 and 90"],
         ),
-        (
-            vec!["render", "--spp", "0"],
-            vec!["render.spp", "0", "at least 1"],
-        ),
-        (
-            vec!["render", "--width", "0"],
-            vec!["camera.width", "0", "at least 1"],
-        ),
+        (vec!["render", "--spp", "0"], vec!["render.spp", "0", "at least 1"]),
+        (vec!["render", "--width", "0"], vec!["camera.width", "0", "at least 1"]),
         (
             vec!["render", "--set", "camera.altitude_m=-5"],
             vec!["camera.altitude_m", "-5", "above the ground"],
@@ -146,10 +125,7 @@ fn bad_input_is_reported_and_writes_nothing() {
         for w in wants {
             assert!(msg.contains(w), "{args:?}: message {msg:?} lacks {w:?}");
         }
-        let files: Vec<String> = files_in(dir.path())
-            .into_iter()
-            .filter(|f| f != "bad.toml")
-            .collect();
+        let files: Vec<String> = files_in(dir.path()).into_iter().filter(|f| f != "bad.toml").collect();
         assert!(files.is_empty(), "{args:?} left {files:?}");
     }
 }
@@ -184,14 +160,7 @@ fn probe_prints_json_for_the_default_scene_and_a_file() {
         let o = dusk(&args);
         assert!(o.status.success(), "{}", stderr(&o));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        for k in [
-            "radiance",
-            "stderr",
-            "reference",
-            "samples",
-            "seconds",
-            "sampler",
-        ] {
+        for k in ["radiance", "stderr", "reference", "samples", "seconds", "sampler"] {
             assert!(v.get(k).is_some(), "missing {k} in {v}");
         }
         let (m, se, r) = (

@@ -16,11 +16,7 @@ fn every_scene_file_renders() {
         if path.extension().is_some_and(|e| e == "toml") {
             let s = Scene::load(
                 Some(&path),
-                &[
-                    "camera.width=8".into(),
-                    "camera.height=4".into(),
-                    "render.spp=4".into(),
-                ],
+                &["camera.width=8".into(), "camera.height=4".into(), "render.spp=4".into()],
             )
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             let film = render(&s, None);
@@ -73,8 +69,7 @@ fn pixel_means_agree_with_the_reference() {
                     let ray = cam
                         .generate_ray(px, py, [0.5 * (x[i] + 1.0), 0.5 * (x[j] + 1.0)])
                         .unwrap();
-                    reference +=
-                        0.25 * w[i] * w[j] * reference_single(&s, &ray, 500.0, DiskRule::default());
+                    reference += 0.25 * w[i] * w[j] * reference_single(&s, &ray, 500.0, DiskRule::default());
                 }
             }
             let p = film.pixels[(py * 4 + px) as usize];
@@ -97,11 +92,7 @@ fn pixel_means_agree_with_the_reference() {
 fn exr_round_trips() {
     let s = Scene::load(
         None,
-        &[
-            "camera.width=6".into(),
-            "camera.height=3".into(),
-            "render.spp=5".into(),
-        ],
+        &["camera.width=6".into(), "camera.height=3".into(), "render.spp=5".into()],
     )
     .unwrap();
     let film = render(&s, None);

@@ -40,9 +40,7 @@ fn converge_writes_csv_plots_and_summary_and_errors_fall() {
     let csv = std::fs::read_to_string(out.join("convergence.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("technique,spp,seconds,mae,rmse"));
-    let rows: Vec<Vec<String>> = lines
-        .map(|l| l.split(',').map(String::from).collect())
-        .collect();
+    let rows: Vec<Vec<String>> = lines.map(|l| l.split(',').map(String::from).collect()).collect();
     assert_eq!(rows.len(), 3 * 7, "passes 1..64 for three techniques");
     for tech in ["nds", "shadow-aware", "free-flight"] {
         let mine: Vec<&Vec<String>> = rows.iter().filter(|r| r[0] == tech).collect();
@@ -60,11 +58,7 @@ fn converge_writes_csv_plots_and_summary_and_errors_fall() {
     let techs = summary["techniques"].as_array().unwrap();
     assert_eq!(techs.len(), 3);
     for t in techs {
-        for k in [
-            "time_to_error_speedup",
-            "cost_per_sample_ratio",
-            "efficiency_ratio",
-        ] {
+        for k in ["time_to_error_speedup", "cost_per_sample_ratio", "efficiency_ratio"] {
             assert!(t[k].as_f64().unwrap().is_finite(), "{k} in {t}");
         }
     }
@@ -114,16 +108,10 @@ fn compare_writes_panels_and_one_exr_per_technique() {
         serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
     for e in entries.as_array().unwrap() {
         let secs = e["seconds"].as_f64().unwrap();
-        assert!(secs >= 0.15 && secs < 3.0, "{e}");
+        assert!((0.15..3.0).contains(&secs), "{e}");
         assert!(e["mae"].as_f64().unwrap() > 0.0);
     }
-    let o = dusk(&[
-        "compare",
-        "--samplers",
-        "nds,warp",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = dusk(&["compare", "--samplers", "nds,warp", "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("warp"));
 }

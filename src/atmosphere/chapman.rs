@@ -141,14 +141,7 @@ fn quadrature_column(r0: f64, mu0: f64, len: f64, r_ref: f64, h: f64) -> f64 {
         let n = ((b - a) / (0.5 * h)).ceil().max(1.0) as usize;
         let step = (b - a) / n as f64;
         for i in 0..n {
-            total += gl7_column(
-                r0,
-                mu0,
-                a + i as f64 * step,
-                a + (i + 1) as f64 * step,
-                r_ref,
-                h,
-            );
+            total += gl7_column(r0, mu0, a + i as f64 * step, a + (i + 1) as f64 * step, r_ref, h);
         }
     };
     if tp > 0.0 && tp < len {

@@ -50,9 +50,7 @@ impl SpectralCoefficient {
             SpectralCoefficient::Rayleigh { number_density_m3 } => {
                 number_density_m3 * rayleigh_cross_section(lambda_nm)
             }
-            SpectralCoefficient::Ozone { number_density_m3 } => {
-                number_density_m3 * ozone_cross_section(lambda_nm)
-            }
+            SpectralCoefficient::Ozone { number_density_m3 } => number_density_m3 * ozone_cross_section(lambda_nm),
             SpectralCoefficient::Angstrom {
                 coefficient_per_m,
                 reference_nm,
@@ -64,8 +62,7 @@ impl SpectralCoefficient {
     /// Checks the parameters; the message names the field, its value and what is allowed.
     pub fn validate(&self) -> Result<(), String> {
         let (name, v) = match *self {
-            SpectralCoefficient::Rayleigh { number_density_m3 }
-            | SpectralCoefficient::Ozone { number_density_m3 } => {
+            SpectralCoefficient::Rayleigh { number_density_m3 } | SpectralCoefficient::Ozone { number_density_m3 } => {
                 ("number_density_m3", number_density_m3)
             }
             SpectralCoefficient::Angstrom {
@@ -110,10 +107,7 @@ mod tests {
         };
         for (l, want) in [(440.0, 28.7e-6), (550.0, 11.5e-6), (680.0, 4.85e-6)] {
             let got = air.eval(l);
-            assert!(
-                (got / want - 1.0).abs() < 0.01,
-                "β({l}) = {got:e}, Bucholtz {want:e}"
-            );
+            assert!((got / want - 1.0).abs() < 0.01, "β({l}) = {got:e}, Bucholtz {want:e}");
         }
     }
 
@@ -130,11 +124,7 @@ mod tests {
         let o = SpectralCoefficient::Ozone {
             number_density_m3: 5.374e18,
         };
-        assert!(
-            (o.eval(555.0) / 1.881e-6 - 1.0).abs() < 0.05,
-            "{}",
-            o.eval(555.0)
-        );
+        assert!((o.eval(555.0) / 1.881e-6 - 1.0).abs() < 0.05, "{}", o.eval(555.0));
         assert!(
             SpectralCoefficient::Ozone {
                 number_density_m3: -1.0

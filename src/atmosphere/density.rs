@@ -151,6 +151,37 @@ impl DensityProfile {
         }
     }
 
+    /// Relative density at altitude `h` and its derivative `dρ/dh` (m⁻¹).
+    #[inline]
+    pub fn density_and_slope(&self, h: f64) -> (f64, f64) {
+        let (lo, hi) = self.altitude_range();
+        if h < lo || h > hi {
+            return (0.0, 0.0);
+        }
+        match *self {
+            DensityProfile::Exponential {
+                scale_height_m,
+                reference_altitude_m,
+                ..
+            } => {
+                let d = (-(h - reference_altitude_m) / scale_height_m).exp();
+                (d, -d / scale_height_m)
+            }
+            DensityProfile::Constant { .. } => (1.0, 0.0),
+            DensityProfile::Tent {
+                bottom_altitude_m: b,
+                peak_altitude_m: p,
+                top_altitude_m: t,
+            } => {
+                if h <= p {
+                    ((h - b) / (p - b), 1.0 / (p - b))
+                } else {
+                    ((t - h) / (t - p), -1.0 / (t - p))
+                }
+            }
+        }
+    }
+
     /// `∫ρ(h(s)) ds` (m) over the segment `[0, len]` of a ray from radius `r0` with zenith
     /// cosine `mu0`, for a planet of radius `planet_r` (altitudes are `r − planet_r`).
     pub fn column(&self, r0: f64, mu0: f64, len: f64, planet_r: f64) -> f64 {
@@ -169,18 +200,12 @@ impl DensityProfile {
                 } => {
                     // Re-base the ray at the piece's start so the column formula sees [0, b − a].
                     let (ra, mua) = radius_mu(r0, mu0, a);
-                    exponential_column(
-                        ra,
-                        mua,
-                        b - a,
-                        planet_r + reference_altitude_m,
-                        scale_height_m,
-                    )
+                    exponential_column(ra, mua, b - a, planet_r + reference_altitude_m, scale_height_m)
                 }
                 DensityProfile::Constant { .. } => b - a,
-                DensityProfile::Tent {
-                    peak_altitude_m, ..
-                } => self.tent_column(r0, mu0, a, b, planet_r, planet_r + peak_altitude_m),
+                DensityProfile::Tent { peak_altitude_m, .. } => {
+                    self.tent_column(r0, mu0, a, b, planet_r, planet_r + peak_altitude_m)
+                }
             };
         }
         total
@@ -250,13 +275,7 @@ mod tests {
         (0..n)
             .map(|i| {
                 let (a, b) = (len * i as f64 / n as f64, len * (i + 1) as f64 / n as f64);
-                integrate(
-                    |t| p.density(radius_mu(r0, mu0, t).0 - R),
-                    a,
-                    b,
-                    1e-12,
-                    1e-14,
-                )
+                integrate(|t| p.density(radius_mu(r0, mu0, t).0 - R), a, b, 1e-12, 1e-14)
             })
             .sum()
     }

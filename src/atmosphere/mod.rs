@@ -97,12 +97,8 @@ impl Atmosphere {
             sigma_t: [SampledSpectrum::zero(); MAX_CONSTITUENTS],
         };
         for (i, k) in self.constituents.iter().enumerate() {
-            let s = k
-                .scattering
-                .map_or(SampledSpectrum::zero(), |s| wl.eval(|l| s.eval(l)));
-            let a = k
-                .absorption
-                .map_or(SampledSpectrum::zero(), |a| wl.eval(|l| a.eval(l)));
+            let s = k.scattering.map_or(SampledSpectrum::zero(), |s| wl.eval(|l| s.eval(l)));
+            let a = k.absorption.map_or(SampledSpectrum::zero(), |a| wl.eval(|l| a.eval(l)));
             c.sigma_s[i] = s;
             c.sigma_t[i] = s + a;
         }
@@ -178,18 +174,10 @@ impl Atmosphere {
     /// The distance `t ∈ [t0, t1]` along `ray` at which the optical depth from `t0`, weighted
     /// per constituent by `weights` (usually `σ_t,c` at the hero wavelength), reaches `tau`.
     /// `None` when `tau` exceeds the segment's optical depth (or is not finite).
-    pub fn invert(
-        &self,
-        ray: &Ray,
-        t0: f64,
-        t1: f64,
-        tau: f64,
-        weights: &[f64; MAX_CONSTITUENTS],
-    ) -> Option<f64> {
+    pub fn invert(&self, ray: &Ray, t0: f64, t1: f64, tau: f64, weights: &[f64; MAX_CONSTITUENTS]) -> Option<f64> {
         let (r0, mu0) = ray.origin_radius_mu();
         let (ra, mua) = radius_mu(r0, mu0, t0);
-        self.invert_r_mu(ra, mua, t1 - t0, tau, weights)
-            .map(|s| t0 + s)
+        self.invert_r_mu(ra, mua, t1 - t0, tau, weights).map(|s| t0 + s)
     }
 
     /// [`Atmosphere::invert`] for a ray from radius `r0`, zenith cosine `mu0`, over `[0, len]`.
@@ -197,18 +185,10 @@ impl Atmosphere {
     /// Safeguarded Newton iteration on `f(s) = τ(0, s) − τ*` with `f' = σ_t(s) > 0`
     /// (formulas.md §2.3): the bracket `[lo, hi]` with `f(lo) < 0 ≤ f(hi)` is kept, and any
     /// step leaving it is replaced by bisection. The first guess uses the local extinction,
-    /// exact for small `τ*`. Converges to `|f| ≤ 1e-13 τ*` (or the bracket reaching float
-    /// resolution), so `τ(0, s(τ*)) = τ*` to about 1e-13 relative.
-    pub fn invert_r_mu(
-        &self,
-        r0: f64,
-        mu0: f64,
-        len: f64,
-        tau: f64,
-        weights: &[f64; MAX_CONSTITUENTS],
-    ) -> Option<f64> {
-        self.invert_with_columns(r0, mu0, len, tau, weights)
-            .map(|(s, _)| s)
+    /// exact for small `τ*`. Converges to `|f| ≤ 1e-10 τ*` (or the bracket reaching float
+    /// resolution), so `τ(0, s(τ*)) = τ*` to about 1e-10 relative.
+    pub fn invert_r_mu(&self, r0: f64, mu0: f64, len: f64, tau: f64, weights: &[f64; MAX_CONSTITUENTS]) -> Option<f64> {
+        self.invert_with_columns(r0, mu0, len, tau, weights).map(|(s, _)| s)
     }
 
     /// [`Atmosphere::invert_r_mu`], also returning the columns of `[0, s]` (which the last
@@ -221,18 +201,52 @@ impl Atmosphere {
         tau: f64,
         weights: &[f64; MAX_CONSTITUENTS],
     ) -> Option<(f64, Columns)> {
+        if !(len >= 0.0) {
+            return None;
+        }
+        let full = self.columns_r_mu(r0, mu0, len);
+        self.invert_in_segment(r0, mu0, len, &full, tau, weights)
+    }
+
+    /// The inversion of [`Atmosphere::invert_with_columns`] when the caller already has the
+    /// columns of the whole segment `[0, len]` (`full`).
+    ///
+    /// Halley's method on `f(s) = τ(0, s) − τ*`, with `f' = σ_t(s)` and
+    /// `f'' = Σ_c w_c (dρ_c/dh) μ(s)`, inside a bracket `f(lo) < 0 ≤ f(hi)` that every iterate
+    /// updates; a step that leaves the bracket is replaced by bisection (formulas.md §2.3).
+    /// The first guess is exact for small `τ*` and for plane-parallel exponential media. Stops at
+    /// `|f| ≤ 1e-10 τ*` or when the
+    /// bracket reaches float resolution.
+    pub fn invert_in_segment(
+        &self,
+        r0: f64,
+        mu0: f64,
+        len: f64,
+        full: &Columns,
+        tau: f64,
+        weights: &[f64; MAX_CONSTITUENTS],
+    ) -> Option<(f64, Columns)> {
         if !(tau >= 0.0 && tau.is_finite()) || !(len >= 0.0) {
             return None;
         }
         let n = self.constituents.len();
         let weighted = |col: &Columns| (0..n).map(|i| weights[i] * col[i]).sum::<f64>();
+        // σ_t(s) and dσ_t/ds.
         let sigma = |s: f64| {
-            let (r, _) = radius_mu(r0, mu0, s);
-            let d = self.densities(r);
-            (0..n).map(|i| weights[i] * d[i]).sum::<f64>()
+            let (r, mu) = radius_mu(r0, mu0, s);
+            let h = r - self.planet_radius;
+            if r > self.top_radius {
+                return (0.0, 0.0);
+            }
+            let (mut v, mut dv) = (0.0, 0.0);
+            for i in 0..n {
+                let (d, dd) = self.constituents[i].profile.density_and_slope(h);
+                v += weights[i] * d;
+                dv += weights[i] * dd * mu;
+            }
+            (v, dv)
         };
-        let full = self.columns_r_mu(r0, mu0, len);
-        let total = weighted(&full);
+        let total = weighted(full);
         if tau > total {
             return None;
         }
@@ -240,23 +254,33 @@ impl Atmosphere {
             return Some((0.0, [0.0; MAX_CONSTITUENTS]));
         }
         if tau == total {
-            return Some((len, full));
+            return Some((len, *full));
         }
         let (mut lo, mut hi) = (0.0f64, len);
-        let s0 = sigma(0.0);
-        let mut s = if s0 > 0.0 {
-            tau / s0
-        } else {
-            len * tau / total
-        };
-        if !(s > lo && s < hi) {
-            s = len * tau / total;
+        // First guess: extinction falling exponentially along the ray at its local rate
+        // κ = −σ'/σ (Golubev's plane-parallel start), τ(s) = σ0 (1 − e^{−κs})/κ; the linear
+        // guess where that model cannot reach τ*.
+        let (s0, ds0) = sigma(0.0);
+        let mut s = len * tau / total;
+        if s0 > 0.0 {
+            let kappa = -ds0 / s0;
+            let x = kappa * tau / s0;
+            let guess = if x.abs() < 1e-8 {
+                tau / s0
+            } else if x < 1.0 {
+                -(-x).ln_1p() / kappa
+            } else {
+                f64::NAN
+            };
+            if guess > lo && guess < hi {
+                s = guess;
+            }
         }
-        let mut col = full;
-        for _ in 0..200 {
+        let mut col = *full;
+        for _ in 0..100 {
             col = self.columns_r_mu(r0, mu0, s);
             let f = weighted(&col) - tau;
-            if f.abs() <= 1e-13 * tau {
+            if f.abs() <= 1e-10 * tau {
                 return Some((s, col));
             }
             if f < 0.0 {
@@ -267,8 +291,11 @@ impl Atmosphere {
             if hi - lo <= 2.0 * f64::EPSILON * hi {
                 break;
             }
-            let d = sigma(s);
-            let next = s - f / d;
+            let (d, dd) = sigma(s);
+            let newton = f / d;
+            let denom = 1.0 - 0.5 * newton * dd / d;
+            let step = if denom > 0.5 { newton / denom } else { newton };
+            let next = s - step;
             s = if d > 0.0 && next > lo && next < hi {
                 next
             } else {
@@ -286,8 +313,7 @@ impl Atmosphere {
         let (a, b) = crate::math::sphere::intersect_sphere_r_mu(r0, mu0, self.top_radius)?;
         let (mut l1, mut l2) = (a.max(0.0), b);
         let mut hits_ground = false;
-        if let Some((g0, _)) =
-            crate::math::sphere::intersect_sphere_r_mu(r0, mu0, self.planet_radius)
+        if let Some((g0, _)) = crate::math::sphere::intersect_sphere_r_mu(r0, mu0, self.planet_radius)
             && g0 >= 0.0
             && g0 < l2
         {

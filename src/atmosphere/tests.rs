@@ -57,19 +57,11 @@ pub(crate) fn earthlike(top: f64) -> Atmosphere {
 }
 
 /// Reference optical depth by adaptive quadrature of σ_t along the ray.
-fn reference_tau(
-    atm: &Atmosphere,
-    r0: f64,
-    mu0: f64,
-    len: f64,
-    w: &[f64; MAX_CONSTITUENTS],
-) -> f64 {
+fn reference_tau(atm: &Atmosphere, r0: f64, mu0: f64, len: f64, w: &[f64; MAX_CONSTITUENTS]) -> f64 {
     let f = |t: f64| {
         let (r, _) = radius_mu(r0, mu0, t);
         let d = atm.densities(r);
-        (0..atm.constituents.len())
-            .map(|i| w[i] * d[i])
-            .sum::<f64>()
+        (0..atm.constituents.len()).map(|i| w[i] * d[i]).sum::<f64>()
     };
     // Split into many pieces so the tent's kinks and the periapsis are resolved.
     let n = 64;
@@ -97,10 +89,7 @@ fn optical_depth_matches_quadrature_on_acceptance_rays() {
     let wl = SampledWavelengths::sample_visible(0.37);
     let k = atm.coefficients(&wl);
     for (name, r0, mu0, len) in acceptance_rays(100_000.0) {
-        let ray = Ray::new(
-            DVec3::new(0.0, 0.0, r0),
-            DVec3::new((1.0 - mu0 * mu0).sqrt(), 0.0, mu0),
-        );
+        let ray = Ray::new(DVec3::new(0.0, 0.0, r0), DVec3::new((1.0 - mu0 * mu0).sqrt(), 0.0, mu0));
         let tau = atm.optical_depth(&ray, 0.0, len, &k);
         for j in 0..4 {
             let w: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|i| k.sigma_t[i][j]);
@@ -124,12 +113,7 @@ fn inversion_round_trips_from_1e_minus_8_to_50() {
     for scale in [1.0, 300.0] {
         let w = hero_weights(&atm, 440.0).map(|v| v * scale);
         for (name, r0, mu0, len) in acceptance_rays(100_000.0) {
-            let total: f64 = atm
-                .columns_r_mu(r0, mu0, len)
-                .iter()
-                .zip(&w)
-                .map(|(c, w)| c * w)
-                .sum();
+            let total: f64 = atm.columns_r_mu(r0, mu0, len).iter().zip(&w).map(|(c, w)| c * w).sum();
             for e in 0..=20 {
                 let target = 1e-8 * (50.0f64 / 1e-8).powf(e as f64 / 20.0);
                 match atm.invert_r_mu(r0, mu0, len, target, &w) {
@@ -139,29 +123,17 @@ fn inversion_round_trips_from_1e_minus_8_to_50() {
                             "{name}: inverted τ {target} beyond the segment's {total}"
                         );
                         assert!((0.0..=len).contains(&s));
-                        let back: f64 = atm
-                            .columns_r_mu(r0, mu0, s)
-                            .iter()
-                            .zip(&w)
-                            .map(|(c, w)| c * w)
-                            .sum();
+                        let back: f64 = atm.columns_r_mu(r0, mu0, s).iter().zip(&w).map(|(c, w)| c * w).sum();
                         assert!(
                             (back - target).abs() <= 1e-9 * target,
                             "{name}: τ(t(τ)) = {back} for τ = {target}"
                         );
                     }
-                    None => assert!(
-                        target > total,
-                        "{name}: inversion of {target} failed within {total}"
-                    ),
+                    None => assert!(target > total, "{name}: inversion of {target} failed within {total}"),
                 }
             }
             // A depth beyond the segment's fails cleanly.
-            assert_eq!(
-                atm.invert_r_mu(r0, mu0, len, total * 1.001 + 1e-12, &w),
-                None,
-                "{name}"
-            );
+            assert_eq!(atm.invert_r_mu(r0, mu0, len, total * 1.001 + 1e-12, &w), None, "{name}");
         }
     }
 }
@@ -183,15 +155,10 @@ fn interval_clips_to_ground_and_top() {
 }
 
 fn random_ray() -> impl Strategy<Value = (f64, DVec3)> {
-    (
-        0.0f64..3_000_000.0,
-        -1.0f64..1.0,
-        0.0f64..std::f64::consts::TAU,
-    )
-        .prop_map(|(h, mu, phi)| {
-            let s = (1.0 - mu * mu).sqrt();
-            (R + h, DVec3::new(s * phi.cos(), s * phi.sin(), mu))
-        })
+    (0.0f64..3_000_000.0, -1.0f64..1.0, 0.0f64..std::f64::consts::TAU).prop_map(|(h, mu, phi)| {
+        let s = (1.0 - mu * mu).sqrt();
+        (R + h, DVec3::new(s * phi.cos(), s * phi.sin(), mu))
+    })
 }
 
 proptest! {

@@ -17,7 +17,7 @@
 
 pub mod shadow;
 
-use crate::atmosphere::{Atmosphere, AtmosphereInterval, Coefficients, MAX_CONSTITUENTS};
+use crate::atmosphere::{Atmosphere, AtmosphereInterval, Coefficients, Columns, MAX_CONSTITUENTS};
 use crate::math::float::opacity;
 use crate::math::{DVec3, Ray};
 use crate::spectral::SampledSpectrum;
@@ -90,6 +90,8 @@ pub struct PreparedDistance {
     tau_before: [SampledSpectrum; 2],
     /// Optical depth across each interval.
     tau_across: [SampledSpectrum; 2],
+    /// Constituent columns across each interval (reused by the inversion).
+    col_across: [Columns; 2],
     /// Sampling mass of each interval, `T(l1, j0)·O(J)`.
     mass: [SampledSpectrum; 2],
     /// Normaliser of the pdf: 1 (free flight), `O(I)` (NDS) or `m_A + m_B` (shadow-aware).
@@ -125,6 +127,7 @@ impl PreparedDistance {
             lit,
             tau_before: [zero; 2],
             tau_across: [zero; 2],
+            col_across: [[0.0; MAX_CONSTITUENTS]; 2],
             mass: [zero; 2],
             norm: zero,
         };
@@ -136,7 +139,9 @@ impl PreparedDistance {
             if a > pos {
                 before += atm.optical_depth(ray, pos, a, k);
             }
-            let across = atm.optical_depth(ray, a, b, k);
+            let col = atm.columns(ray, a, b);
+            let across = Atmosphere::tau_from_columns(&col, k);
+            p.col_across[i] = col;
             p.tau_before[i] = before;
             p.tau_across[i] = across;
             p.mass[i] = before.exp_neg() * across.map(opacity);
@@ -157,13 +162,7 @@ impl PreparedDistance {
 
     /// Draws a distance with the hero wavelength (index 0) from one uniform number. `None`
     /// for a free-flight escape, a fully shadowed ray, or a hero wavelength with no extinction.
-    pub fn sample(
-        &self,
-        atm: &Atmosphere,
-        k: &Coefficients,
-        ray: &Ray,
-        u: f64,
-    ) -> Option<DistanceSample> {
+    pub fn sample(&self, atm: &Atmosphere, k: &Coefficients, ray: &Ray, u: f64) -> Option<DistanceSample> {
         // Choose the interval in proportion to its hero mass.
         let mut m = u * self.norm[0];
         let mut pick = None;
@@ -183,13 +182,7 @@ impl PreparedDistance {
         let weights: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|c| k.sigma_t[c][0]);
         let (r0, mu0) = ray.origin_radius_mu();
         let (ra, mua) = crate::atmosphere::density::radius_mu(r0, mu0, a);
-        let (s, col) = atm.invert_with_columns(
-            ra,
-            mua,
-            b - a,
-            tau_local.min(self.tau_across[i][0]),
-            &weights,
-        )?;
+        let (s, col) = atm.invert_with_columns(ra, mua, b - a, tau_local.min(self.tau_across[i][0]), &weights)?;
         let t = a + s;
         let tau = self.tau_before[i] + Atmosphere::tau_from_columns(&col, k);
         let (r, _) = crate::atmosphere::density::radius_mu(r0, mu0, t);
@@ -201,16 +194,8 @@ impl PreparedDistance {
                 0.0
             }
         });
-        debug_assert!(
-            pdf.is_finite() && pdf[0] > 0.0,
-            "distance pdf {pdf:?} at t = {t}"
-        );
-        Some(DistanceSample {
-            t,
-            pdf,
-            tau,
-            sigma_t,
-        })
+        debug_assert!(pdf.is_finite() && pdf[0] > 0.0, "distance pdf {pdf:?} at t = {t}");
+        Some(DistanceSample { t, pdf, tau, sigma_t })
     }
 
     /// Density (m⁻¹) of distance `t` for each wavelength as hero; 0 outside the intervals.

@@ -143,16 +143,10 @@ mod tests {
         assert!(close(l.intervals[0], (5000.0, 8000.0)), "{l:?}");
         // Away from the star, parallel: shadowed for all t > 0.
         let r = ray([-5000.0, 500.0, 0.0], [-1.0, 0.0, 0.0]);
-        assert_eq!(
-            lit_intervals(&r, 0.0, 8000.0, W, RC).case,
-            ShadowCase::FullyShadowed
-        );
+        assert_eq!(lit_intervals(&r, 0.0, 8000.0, W, RC).case, ShadowCase::FullyShadowed);
         // Parallel outside the cylinder: unshadowed.
         let r = ray([-5000.0, 1500.0, 0.0], [1.0, 0.0, 0.0]);
-        assert_eq!(
-            lit_intervals(&r, 0.0, 8000.0, W, RC).case,
-            ShadowCase::Unshadowed
-        );
+        assert_eq!(lit_intervals(&r, 0.0, 8000.0, W, RC).case, ShadowCase::Unshadowed);
     }
 
     #[test]
@@ -169,8 +163,6 @@ mod tests {
         let r = ray([-500.0, -10_000.0, 0.0], [0.0, 1.0, 0.0]);
         let l = lit_intervals(&r, 8000.0, 12_000.0, W, RC);
         assert_eq!(l.case, ShadowCase::Inside);
-        assert!(
-            close(l.intervals[0], (8000.0, 9000.0)) && close(l.intervals[1], (11_000.0, 12_000.0))
-        );
+        assert!(close(l.intervals[0], (8000.0, 9000.0)) && close(l.intervals[1], (11_000.0, 12_000.0)));
     }
 }

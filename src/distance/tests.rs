@@ -21,8 +21,7 @@ fn rays_by_case(s: &Scene) -> Vec<(ShadowCase, Ray)> {
             for az in (0..24).map(|i| 15.0 * i as f64) {
                 let ray = Ray::new(o, s.view_direction(el, az));
                 if let Some(iv) = s.atmosphere.interval(&ray) {
-                    let lit =
-                        shadow::lit_intervals(&ray, iv.t0, iv.t1, s.star.dir, s.shadow_radius);
+                    let lit = shadow::lit_intervals(&ray, iv.t0, iv.t1, s.star.dir, s.shadow_radius);
                     if !out.iter().any(|(c, _)| *c == lit.case) {
                         out.push((lit.case, ray));
                     }
@@ -119,9 +118,7 @@ fn pdfs_integrate_to_one_or_to_the_collision_probability() {
                     .map(|&(a, b)| integrate(|t| prep.pdf(atm, &k, &ray, t)[j], a, b, 1e-9, 0.0))
                     .sum();
                 let want = match kind {
-                    DistanceSamplerKind::FreeFlight => {
-                        opacity(atm.optical_depth(&ray, iv.t0, iv.t1, &k)[j])
-                    }
+                    DistanceSamplerKind::FreeFlight => opacity(atm.optical_depth(&ray, iv.t0, iv.t1, &k)[j]),
                     _ if prep.is_empty() => 0.0,
                     _ => 1.0,
                 };

@@ -10,11 +10,7 @@ use exr::prelude::*;
 use std::path::Path;
 
 /// Writes `film` to `path` atomically, with `metadata` as `dusk.<key>` text attributes.
-pub fn write_exr(
-    film: &Film,
-    path: &Path,
-    metadata: &[(&str, String)],
-) -> std::result::Result<(), String> {
+pub fn write_exr(film: &Film, path: &Path, metadata: &[(&str, String)]) -> std::result::Result<(), String> {
     let size = (film.width as usize, film.height as usize);
     let channel = |name: &str, f: &dyn Fn(&super::PixelStats) -> f32| {
         AnyChannel::new(name, FlatSamples::F32(film.pixels.iter().map(f).collect()))
@@ -29,9 +25,7 @@ pub fn write_exr(
         channel("spp", &|p| p.n as f32),
     ];
     let mut attrs = LayerAttributes::named("dusk");
-    attrs.software_name = Some(Text::from(
-        format!("dusk {}", env!("CARGO_PKG_VERSION")).as_str(),
-    ));
+    attrs.software_name = Some(Text::from(format!("dusk {}", env!("CARGO_PKG_VERSION")).as_str()));
     for (k, v) in metadata {
         attrs.other.insert(
             Text::from(format!("dusk.{k}").as_str()),
@@ -57,12 +51,8 @@ pub fn write_exr(
 }
 
 /// Reads the named float channels of the first layer of an EXR file (row-major).
-pub fn read_exr_channels(
-    path: &Path,
-    names: &[&str],
-) -> std::result::Result<Vec<Vec<f32>>, String> {
-    let image = read_all_flat_layers_from_file(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+pub fn read_exr_channels(path: &Path, names: &[&str]) -> std::result::Result<Vec<Vec<f32>>, String> {
+    let image = read_all_flat_layers_from_file(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let layer = image.layer_data.first().ok_or("no layer")?;
     names
         .iter()

@@ -103,9 +103,7 @@ mod tests {
         }
         let mean = xs.iter().sum::<f64>() / 5.0;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 4.0;
-        assert!(
-            (p.mean[0] - mean).abs() < 1e-12 && (p.stderr()[0] - (var / 5.0).sqrt()).abs() < 1e-12
-        );
+        assert!((p.mean[0] - mean).abs() < 1e-12 && (p.stderr()[0] - (var / 5.0).sqrt()).abs() < 1e-12);
         assert!((p.stderr()[1] - 2.0 * (var / 5.0).sqrt()).abs() < 1e-12);
     }
 

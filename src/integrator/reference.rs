@@ -62,19 +62,13 @@ pub fn disk_directions(scene: &Scene, rule: DiskRule) -> Vec<(DVec3, f64)> {
 
 /// Single-scattered radiance (W m⁻² sr⁻¹ nm⁻¹) along `-ray.dir` at `lambda_nm`, by quadrature.
 pub fn reference_single(scene: &Scene, ray: &Ray, lambda_nm: f64, rule: DiskRule) -> f64 {
-    reference_single_spectrum(scene, ray, &[lambda_nm], rule)[0]
-        * scene.star.irradiance.eval(lambda_nm)
+    reference_single_spectrum(scene, ray, &[lambda_nm], rule)[0] * scene.star.irradiance.eval(lambda_nm)
 }
 
 /// Single-scattered radiance per unit star irradiance (sr⁻¹) at many wavelengths at once: the
 /// columns along the ray are wavelength-independent, so one adaptive quadrature of the
 /// vector-valued integrand serves every wavelength.
-pub fn reference_single_spectrum(
-    scene: &Scene,
-    ray: &Ray,
-    lambdas: &[f64],
-    rule: DiskRule,
-) -> Vec<f64> {
+pub fn reference_single_spectrum(scene: &Scene, ray: &Ray, lambdas: &[f64], rule: DiskRule) -> Vec<f64> {
     let atm = &scene.atmosphere;
     let n = lambdas.len();
     let mut total = vec![0.0; n];
@@ -90,9 +84,7 @@ pub fn reference_single_spectrum(
             .collect()
     };
     let sigma_s = coef(&|c, l| c.scattering.map_or(0.0, |s| s.eval(l)));
-    let sigma_t = coef(&|c, l| {
-        c.scattering.map_or(0.0, |s| s.eval(l)) + c.absorption.map_or(0.0, |a| a.eval(l))
-    });
+    let sigma_t = coef(&|c, l| c.scattering.map_or(0.0, |s| s.eval(l)) + c.absorption.map_or(0.0, |a| a.eval(l)));
     let (r0, mu0) = ray.origin_radius_mu();
     let (r1, mu1) = crate::atmosphere::density::radius_mu(r0, mu0, iv.t0);
     for (omega, weight) in disk_directions(scene, rule) {
@@ -102,8 +94,7 @@ pub fn reference_single_spectrum(
             let x = ray.at(t);
             let d = atm.densities(x.length());
             let to_star = Ray::new(x, omega);
-            let t_top =
-                intersect_sphere(&to_star, atm.top_radius).map_or(0.0, |(_, t1)| t1.max(0.0));
+            let t_top = intersect_sphere(&to_star, atm.top_radius).map_or(0.0, |(_, t1)| t1.max(0.0));
             let cam = atm.columns_r_mu(r1, mu1, t - iv.t0);
             let star = atm.columns(&to_star, 0.0, t_top);
             for (i, o) in out.iter_mut().enumerate() {

@@ -17,12 +17,7 @@ use crate::spectral::SampledSpectrum;
 
 /// One single-scattering estimate of the radiance (W m⁻² sr⁻¹ nm⁻¹) arriving along `-ray.dir`
 /// at the ray origin, at the path's wavelengths. Uses three uniform numbers from `stream`.
-pub fn single_scattering(
-    scene: &Scene,
-    ray: &Ray,
-    ps: &PathSpectra,
-    stream: &mut Stream,
-) -> SampledSpectrum {
+pub fn single_scattering(scene: &Scene, ray: &Ray, ps: &PathSpectra, stream: &mut Stream) -> SampledSpectrum {
     let atm = &scene.atmosphere;
     // Sample the star direction first: the shadow cylinder is fitted about it.
     let omega = scene.star.sample_direction(stream.uniform2());
@@ -30,15 +25,7 @@ pub fn single_scattering(
     let Some(iv) = atm.interval(ray) else {
         return SampledSpectrum::zero();
     };
-    let prep = PreparedDistance::new(
-        scene.sampler,
-        atm,
-        &ps.k,
-        ray,
-        iv,
-        omega,
-        scene.shadow_radius,
-    );
+    let prep = PreparedDistance::new(scene.sampler, atm, &ps.k, ray, iv, omega, scene.shadow_radius);
     if prep.is_empty() {
         return SampledSpectrum::zero();
     }

@@ -56,13 +56,7 @@ fn samples(s: &Scene, ray: &Ray, n: usize, seed: u64) -> Vec<[f64; 4]> {
         .map(|i| {
             let rot = i % 4;
             let lambda = std::array::from_fn(|j| WL[(j + rot) % 4]);
-            let ps = PathSpectra::new(
-                s,
-                SampledWavelengths {
-                    lambda,
-                    pdf: [1.0; 4],
-                },
-            );
+            let ps = PathSpectra::new(s, SampledWavelengths { lambda, pdf: [1.0; 4] });
             let mut st = Stream::new(i as u64, 0, seed);
             let l = single_scattering(s, ray, &ps, &mut st);
             std::array::from_fn(|j| l[(j + 4 - rot) % 4])
@@ -123,21 +117,14 @@ fn estimator_std(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
             .sum();
         let sr = Ray::new(x, omega);
         let top = intersect_sphere(&sr, atm.top_radius).unwrap().1;
-        let tau =
-            atm.optical_depth(ray, iv.t0, t, &ps.k)[0] + atm.optical_depth(&sr, 0.0, top, &ps.k)[0];
+        let tau = atm.optical_depth(ray, iv.t0, t, &ps.k)[0] + atm.optical_depth(&sr, 0.0, top, &ps.k)[0];
         sc * (-tau).exp() * ps.irradiance[0]
     };
     let lit = lit_intervals(ray, iv.t0, iv.t1, omega, atm.planet_radius);
     let (mut m1, mut m2) = (0.0, 0.0);
     for &(a, b) in &lit.intervals[..lit.count] {
         m1 += integrate(g, a, b, 1e-9, 0.0);
-        m2 += integrate(
-            |t| g(t).powi(2) / prep.pdf(atm, &ps.k, ray, t)[0],
-            a,
-            b,
-            1e-9,
-            0.0,
-        );
+        m2 += integrate(|t| g(t).powi(2) / prep.pdf(atm, &ps.k, ray, t)[0], a, b, 1e-9, 0.0);
     }
     (m2 - m1 * m1).max(0.0).sqrt()
 }
@@ -160,11 +147,7 @@ fn estimators_are_unbiased_on_all_lines_of_sight() {
         for (ci, (name, extra)) in configs.iter().enumerate() {
             let s = line_scene(star_el, alt, extra);
             // The baselines are heavy-tailed at dusk (rare hits of the lit part): more samples.
-            let n = if name.starts_with("shadow-aware") {
-                6000
-            } else {
-                60_000
-            };
+            let n = if name.starts_with("shadow-aware") { 6000 } else { 60_000 };
             let (mean, se) = estimate(&s, &ray, n, (li * 10 + ci) as u64);
             // Where a technique is expected to reach the lit part of the ray fewer than three
             // times in n samples (free flight looking away from the star at dusk), its sample
@@ -218,9 +201,7 @@ fn brute_force(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
         let top = intersect_sphere(&sray, atm.top_radius).unwrap().1;
         let m = 3000;
         let hs = top / m as f64;
-        let tau_star: f64 = (0..m)
-            .map(|j| sig(sray.at((j as f64 + 0.5) * hs)).1 * hs)
-            .sum();
+        let tau_star: f64 = (0..m).map(|j| sig(sray.at((j as f64 + 0.5) * hs)).1 * hs).sum();
         total += ss * (-(tau_mid + tau_star)).exp() * h;
     }
     total
@@ -275,24 +256,14 @@ fn shadow_aware_beats_nds_at_dusk() {
         if star_el > 0.0 {
             continue;
         }
-        let nds = line_scene(
-            star_el,
-            alt,
-            &["render.sampler=nds", "star.angular_radius_deg=1e-6"],
-        );
+        let nds = line_scene(star_el, alt, &["render.sampler=nds", "star.angular_radius_deg=1e-6"]);
         let sa = line_scene(
             star_el,
             alt,
-            &[
-                "render.sampler=shadow-aware",
-                "star.angular_radius_deg=1e-6",
-            ],
+            &["render.sampler=shadow-aware", "star.angular_radius_deg=1e-6"],
         );
         let ray = line_ray(&nds, el, az);
-        let (s_n, s_s) = (
-            estimator_std(&nds, &ray, 550.0),
-            estimator_std(&sa, &ray, 550.0),
-        );
+        let (s_n, s_s) = (estimator_std(&nds, &ray, 550.0), estimator_std(&sa, &ray, 550.0));
         if s_n == 0.0 {
             continue;
         }
@@ -300,10 +271,7 @@ fn shadow_aware_beats_nds_at_dusk() {
     }
     eprintln!("stderr ratio shadow-aware / nds at 550 nm by line of sight: {ratios:?}");
     for (li, r) in &ratios {
-        assert!(
-            *r <= 1.0 + 1e-6,
-            "line {li}: shadow-aware noisier than NDS ({r})"
-        );
+        assert!(*r <= 1.0 + 1e-6, "line {li}: shadow-aware noisier than NDS ({r})");
         // Looking across and away from the star from the ground, the camera sits in the shadow.
         if [4, 5].contains(li) {
             assert!(*r < 0.2, "line {li}: ratio {r}");
@@ -314,10 +282,7 @@ fn shadow_aware_beats_nds_at_dusk() {
     let sa = line_scene(
         star_el,
         alt,
-        &[
-            "render.sampler=shadow-aware",
-            "star.angular_radius_deg=1e-6",
-        ],
+        &["render.sampler=shadow-aware", "star.angular_radius_deg=1e-6"],
     );
     let ray = line_ray(&sa, el, az);
     let (_, se) = estimate(&sa, &ray, 20_000, 5);
@@ -339,12 +304,7 @@ fn day_lines_see_no_shadow_gain() {
     let (m_n, _) = estimate(&nds, &ray, 500, 3);
     let (m_s, _) = estimate(&sa, &ray, 500, 3);
     for j in 0..4 {
-        assert!(
-            (m_n[j] - m_s[j]).abs() <= 1e-9 * m_n[j],
-            "{} vs {}",
-            m_n[j],
-            m_s[j]
-        );
+        assert!((m_n[j] - m_s[j]).abs() <= 1e-9 * m_n[j], "{} vs {}", m_n[j], m_s[j]);
     }
 }
 

@@ -49,12 +49,7 @@ pub struct Star {
 
 impl Star {
     /// A star from elevation and azimuth (degrees) and its angular radius (radians).
-    pub fn new(
-        elevation_deg: f64,
-        azimuth_deg: f64,
-        angular_radius: f64,
-        irradiance: Irradiance,
-    ) -> Self {
+    pub fn new(elevation_deg: f64, azimuth_deg: f64, angular_radius: f64, irradiance: Irradiance) -> Self {
         let dir = direction_from_elevation_azimuth(elevation_deg, azimuth_deg);
         Star {
             dir,
@@ -111,10 +106,7 @@ mod tests {
         assert!(s.dir.y.abs() < 1e-15 && s.dir.x > 0.0);
         // Ω = π θ² to leading order: 6.793e-5 sr for the Sun.
         let omega = s.solid_angle();
-        assert!(
-            (omega / (PI * 4.65e-3f64.powi(2)) - 1.0).abs() < 1e-5,
-            "{omega}"
-        );
+        assert!((omega / (PI * 4.65e-3f64.powi(2)) - 1.0).abs() < 1e-5, "{omega}");
         let w = s.sample_direction([0.3, 0.8]);
         assert!(s.contains(w) && s.direction_pdf(w) > 0.0);
         assert!((s.direction_pdf(w) * omega - 1.0).abs() < 1e-12);

@@ -83,24 +83,15 @@ mod tests {
     #[test]
     fn perpendicular_ray_through_axis() {
         let ray = Ray::new(DVec3::new(-10.0, 0.0, 0.0), DVec3::X);
-        assert_eq!(
-            intersect_cylinder(&ray, DVec3::Z, 2.0),
-            CylinderHit::Span(8.0, 12.0)
-        );
+        assert_eq!(intersect_cylinder(&ray, DVec3::Z, 2.0), CylinderHit::Span(8.0, 12.0));
     }
 
     #[test]
     fn parallel_rays() {
         let inside = Ray::new(DVec3::new(1.0, 0.0, 5.0), DVec3::Z);
-        assert_eq!(
-            intersect_cylinder(&inside, DVec3::Z, 2.0),
-            CylinderHit::Inside
-        );
+        assert_eq!(intersect_cylinder(&inside, DVec3::Z, 2.0), CylinderHit::Inside);
         let outside = Ray::new(DVec3::new(3.0, 0.0, 5.0), -DVec3::Z);
-        assert_eq!(
-            intersect_cylinder(&outside, DVec3::Z, 2.0),
-            CylinderHit::Miss
-        );
+        assert_eq!(intersect_cylinder(&outside, DVec3::Z, 2.0), CylinderHit::Miss);
     }
 
     #[test]
@@ -114,11 +105,7 @@ mod tests {
         match intersect_cylinder(&hit, DVec3::Z, r) {
             CylinderHit::Span(t0, t1) => {
                 let chord = 2.0 * (r * r - (r - 1.0) * (r - 1.0)).sqrt();
-                assert!(
-                    ((t1 - t0) - chord).abs() < 1e-6 * chord,
-                    "{} {chord}",
-                    t1 - t0
-                );
+                assert!(((t1 - t0) - chord).abs() < 1e-6 * chord, "{} {chord}", t1 - t0);
             }
             other => panic!("{other:?}"),
         }
@@ -130,10 +117,7 @@ mod tests {
         assert_eq!(behind_plane(&ray, DVec3::Z), Some((5.0, f64::INFINITY)));
         let side = Ray::new(DVec3::new(0.0, 0.0, 5.0), DVec3::X);
         assert_eq!(behind_plane(&side, DVec3::Z), None);
-        assert_eq!(
-            behind_plane(&side, -DVec3::Z),
-            Some((f64::NEG_INFINITY, f64::INFINITY))
-        );
+        assert_eq!(behind_plane(&side, -DVec3::Z), Some((f64::NEG_INFINITY, f64::INFINITY)));
     }
 
     proptest! {

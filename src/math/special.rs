@@ -37,19 +37,10 @@ mod tests {
         // integrand falls below e^-745.
         for x in [0.0, 0.3, 1.0, 2.5, 5.0, 10.0, 25.9, 26.1, 40.0, 75.0, 300.0] {
             let top = -x + (x * x + 745.0f64).sqrt();
-            let q = crate::math::quadrature::integrate(
-                |t| (-t * (t + 2.0 * x)).exp(),
-                0.0,
-                top,
-                1e-14,
-                0.0,
-            );
+            let q = crate::math::quadrature::integrate(|t| (-t * (t + 2.0 * x)).exp(), 0.0, top, 1e-14, 0.0);
             let want = 2.0 / std::f64::consts::PI.sqrt() * q;
             let got = erfcx(x);
-            assert!(
-                (got - want).abs() < 1e-12 * want,
-                "erfcx({x}) = {got}, want {want}"
-            );
+            assert!((got - want).abs() < 1e-12 * want, "erfcx({x}) = {got}, want {want}");
         }
     }
 

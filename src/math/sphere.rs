@@ -42,14 +42,7 @@ pub fn intersect_sphere(ray: &super::Ray, radius: f64) -> Option<(f64, f64)> {
 /// The parts of `[t0, t1]` along which the ray's radius lies in `[r_lo, r_hi]`: at most two
 /// intervals (a ray can leave a shell inwards and come back). `r_lo` may be 0 and `r_hi` may be
 /// infinite. Returns the count and the intervals.
-pub fn clip_to_shell(
-    r0: f64,
-    mu0: f64,
-    t0: f64,
-    t1: f64,
-    r_lo: f64,
-    r_hi: f64,
-) -> (usize, [(f64, f64); 2]) {
+pub fn clip_to_shell(r0: f64, mu0: f64, t0: f64, t1: f64, r_lo: f64, r_hi: f64) -> (usize, [(f64, f64); 2]) {
     let mut out = [(0.0, 0.0); 2];
     if t1 <= t0 {
         return (0, out);

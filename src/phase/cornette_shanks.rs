@@ -24,11 +24,7 @@ pub fn cdf(g: f64, mu: f64) -> f64 {
     if g.abs() < 0.05 {
         let (x, w) = gauss_legendre_24();
         let h = 0.5 * (mu + 1.0);
-        let s: f64 = x
-            .iter()
-            .zip(w)
-            .map(|(x, w)| w * eval(g, -1.0 + h * (x + 1.0)))
-            .sum();
+        let s: f64 = x.iter().zip(w).map(|(x, w)| w * eval(g, -1.0 + h * (x + 1.0))).sum();
         return (2.0 * PI * h * s).clamp(0.0, 1.0);
     }
     let a = 1.0 + g * g;

@@ -51,9 +51,7 @@ impl PhaseFunction {
     /// Checks the asymmetry parameter's domain; the message names the allowed range.
     pub fn validate(&self) -> Result<(), String> {
         match *self {
-            PhaseFunction::HenyeyGreenstein { g } | PhaseFunction::CornetteShanks { g }
-                if !(g > -1.0 && g < 1.0) =>
-            {
+            PhaseFunction::HenyeyGreenstein { g } | PhaseFunction::CornetteShanks { g } if !(g > -1.0 && g < 1.0) => {
                 Err(format!("g = {g} is outside the allowed range (-1, 1)"))
             }
             PhaseFunction::Liu { g } if !(0.0..1.0).contains(&g) => Err(format!(
@@ -170,10 +168,7 @@ mod tests {
             let samples: Vec<[f64; 2]> = (0..200_000)
                 .map(|_| {
                     let smp = p.sample(dir_in, s.uniform2());
-                    assert!(
-                        (smp.pdf - p.pdf(dir_in, smp.dir)).abs() <= 1e-9 * smp.pdf,
-                        "{p:?}"
-                    );
+                    assert!((smp.pdf - p.pdf(dir_in, smp.dir)).abs() <= 1e-9 * smp.pdf, "{p:?}");
                     let l = frame.to_local(smp.dir);
                     [l.z.clamp(-1.0, 1.0), l.y.atan2(l.x)]
                 })
@@ -193,10 +188,7 @@ mod tests {
             let mut prev = -1.0;
             for i in 0..=1000 {
                 let mu = p.sample_mu(i as f64 / 1000.0 * (1.0 - 1e-12));
-                assert!(
-                    (-1.0..=1.0).contains(&mu) && mu >= prev - 1e-12,
-                    "{p:?} at {i}: {mu}"
-                );
+                assert!((-1.0..=1.0).contains(&mu) && mu >= prev - 1e-12, "{p:?} at {i}: {mu}");
                 prev = mu;
             }
         }

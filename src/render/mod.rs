@@ -23,20 +23,10 @@ const TILE: u32 = 16;
 
 /// Adds samples `first..end` (per pixel) of the scene to `film`. Calling it for consecutive
 /// ranges gives the same image as one call for the whole range.
-pub fn render_samples(
-    scene: &Scene,
-    film: &mut Film,
-    first: u32,
-    end: u32,
-    progress: Option<&ProgressBar>,
-) {
+pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, progress: Option<&ProgressBar>) {
     let camera = Camera::from_scene(scene);
     let (w, h) = camera.resolution();
-    assert_eq!(
-        (w, h),
-        (film.width, film.height),
-        "film and camera sizes differ"
-    );
+    assert_eq!((w, h), (film.width, film.height), "film and camera sizes differ");
     let seed = scene.file.render.seed;
     let mono = scene.file.render.wavelength_nm;
     let tiles_x = w.div_ceil(TILE);
@@ -65,10 +55,7 @@ pub fn render_samples(
                             }
                             None => [0.0; 3],
                         };
-                        debug_assert!(
-                            rgb.iter().all(|v| v.is_finite()),
-                            "non-finite pixel sample {rgb:?}"
-                        );
+                        debug_assert!(rgb.iter().all(|v| v.is_finite()), "non-finite pixel sample {rgb:?}");
                         stats.add(rgb);
                     }
                     out.push(stats);
@@ -120,12 +107,7 @@ pub fn output_paths(out: &Path) -> (PathBuf, PathBuf) {
 }
 
 /// Writes the EXR (with metadata) and the tone-mapped PNG of a rendered film.
-pub fn write_images(
-    scene: &Scene,
-    film: &Film,
-    out: &Path,
-    seconds: f64,
-) -> Result<(PathBuf, PathBuf), String> {
+pub fn write_images(scene: &Scene, film: &Film, out: &Path, seconds: f64) -> Result<(PathBuf, PathBuf), String> {
     let (exr, png) = output_paths(out);
     let r = &scene.file.render;
     let scene_toml = toml::to_string(&scene.file).unwrap_or_default();
@@ -138,8 +120,7 @@ pub fn write_images(
         ("render_seconds", format!("{seconds:.3}")),
         (
             "units",
-            "linear Rec.709 (sRGB) primaries from CIE XYZ; Y = radiance for a flat spectrum"
-                .to_string(),
+            "linear Rec.709 (sRGB) primaries from CIE XYZ; Y = radiance for a flat spectrum".to_string(),
         ),
     ];
     write_exr(film, &exr, &meta)?;
@@ -164,8 +145,7 @@ pub fn run_cli(a: RenderArgs) -> Result<(), CliError> {
     if let Some(h) = a.height {
         overrides.push(format!("camera.height={h}"));
     }
-    let scene =
-        Scene::load(a.scene.scene.as_deref(), &overrides).map_err(|e| CliError::input(e.0))?;
+    let scene = Scene::load(a.scene.scene.as_deref(), &overrides).map_err(|e| CliError::input(e.0))?;
     let (exr, png) = output_paths(&a.out);
     check_writable(&exr).map_err(CliError::input)?;
     check_writable(&png).map_err(CliError::input)?;

@@ -43,12 +43,7 @@ impl Chi2 {
 
     /// [`Chi2::p_value`] for a sampler that may fail (e.g. a free-flight escape): `trials`
     /// draws produced `samples`, and `density` integrates to the success probability.
-    pub fn p_value_trials(
-        &self,
-        samples: &[[f64; 2]],
-        trials: usize,
-        density: impl Fn(f64, f64) -> f64,
-    ) -> f64 {
+    pub fn p_value_trials(&self, samples: &[[f64; 2]], trials: usize, density: impl Fn(f64, f64) -> f64) -> f64 {
         let n = trials as f64;
         let (nx, ny) = (self.nx, self.ny);
         let dx = (self.x[1] - self.x[0]) / nx as f64;
@@ -81,13 +76,7 @@ impl Chi2 {
                     integrate(|x| density(x, 0.0), xa, xb, 1e-8, 0.0)
                 } else {
                     let (ya, yb) = (self.y[0] + j as f64 * dy, self.y[0] + (j + 1) as f64 * dy);
-                    integrate(
-                        |x| integrate(|y| density(x, y), ya, yb, 1e-7, 0.0),
-                        xa,
-                        xb,
-                        1e-6,
-                        0.0,
-                    )
+                    integrate(|x| integrate(|y| density(x, y), ya, yb, 1e-7, 0.0), xa, xb, 1e-6, 0.0)
                 };
             }
         }
@@ -130,13 +119,7 @@ impl Chi2 {
     }
 
     /// Panics with the sampler's name and the p-value unless `p >= alpha`.
-    pub fn assert_fits(
-        &self,
-        samples: &[[f64; 2]],
-        density: impl Fn(f64, f64) -> f64,
-        alpha: f64,
-        name: &str,
-    ) {
+    pub fn assert_fits(&self, samples: &[[f64; 2]], density: impl Fn(f64, f64) -> f64, alpha: f64, name: &str) {
         let p = self.p_value(samples, density);
         assert!(
             p >= alpha,

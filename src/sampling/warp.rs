@@ -99,10 +99,7 @@ mod tests {
             assert!((w.length() - 1.0).abs() < 1e-14);
             assert!(cone.contains(w));
             let u = cone.invert_uniform_cone(w);
-            assert!(
-                (u[0] - a).abs() < 1e-6 && (u[1] - b).abs() < 1e-9,
-                "{u:?} vs {a} {b}"
-            );
+            assert!((u[0] - a).abs() < 1e-6 && (u[1] - b).abs() < 1e-9, "{u:?} vs {a} {b}");
         }
     }
 

@@ -236,18 +236,8 @@ impl SceneFile {
             c.altitude_m,
             "must be above the ground (> 0 m)",
         )?;
-        check(
-            c.width > 0,
-            "camera.width",
-            c.width,
-            "must be at least 1 pixel",
-        )?;
-        check(
-            c.height > 0,
-            "camera.height",
-            c.height,
-            "must be at least 1 pixel",
-        )?;
+        check(c.width > 0, "camera.width", c.width, "must be at least 1 pixel")?;
+        check(c.height > 0, "camera.height", c.height, "must be at least 1 pixel")?;
         check(
             c.fov_deg > 0.0 && c.fov_deg < 180.0,
             "camera.fov_deg",

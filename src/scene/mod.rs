@@ -54,9 +54,8 @@ impl Scene {
         let (source, text) = match path {
             None => (DEFAULT_SCENE_NAME.to_string(), DEFAULT_SCENE.to_string()),
             Some(p) => {
-                let text = std::fs::read_to_string(p).map_err(|e| {
-                    SceneError(format!("{}: cannot read the scene file: {e}", p.display()))
-                })?;
+                let text = std::fs::read_to_string(p)
+                    .map_err(|e| SceneError(format!("{}: cannot read the scene file: {e}", p.display())))?;
                 (p.display().to_string(), text)
             }
         };
@@ -65,25 +64,20 @@ impl Scene {
 
     /// Parses scene text; `source` names it in messages.
     pub fn from_str(source: &str, text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
-        let mut value: toml::Table = toml::from_str(text)
-            .map_err(|e| SceneError(format!("{source}: {}", one_line(&e.to_string()))))?;
+        let mut value: toml::Table =
+            toml::from_str(text).map_err(|e| SceneError(format!("{source}: {}", one_line(&e.to_string()))))?;
         for o in overrides {
-            apply_override(&mut value, o)
-                .map_err(|e| SceneError(format!("{source}: --set {o}: {e}")))?;
+            apply_override(&mut value, o).map_err(|e| SceneError(format!("{source}: --set {o}: {e}")))?;
         }
-        let file: SceneFile =
-            toml::Value::Table(value)
-                .try_into()
-                .map_err(|e: toml::de::Error| {
-                    SceneError(format!("{source}: {}", one_line(&e.to_string())))
-                })?;
+        let file: SceneFile = toml::Value::Table(value)
+            .try_into()
+            .map_err(|e: toml::de::Error| SceneError(format!("{source}: {}", one_line(&e.to_string()))))?;
         Scene::build(source, file)
     }
 
     /// Validates a parsed scene and builds the runtime objects.
     pub fn build(source: &str, file: SceneFile) -> Result<Scene, SceneError> {
-        file.validate()
-            .map_err(|e| SceneError(format!("{source}: {e}")))?;
+        file.validate().map_err(|e| SceneError(format!("{source}: {e}")))?;
         let r = file.planet.radius_m;
         let atmosphere = Atmosphere {
             planet_radius: r,
@@ -123,20 +117,13 @@ impl Scene {
 
     /// Camera position: on the `+z` axis at the camera altitude.
     pub fn camera_position(&self) -> crate::math::DVec3 {
-        crate::math::DVec3::new(
-            0.0,
-            0.0,
-            self.atmosphere.planet_radius + self.file.camera.altitude_m,
-        )
+        crate::math::DVec3::new(0.0, 0.0, self.atmosphere.planet_radius + self.file.camera.altitude_m)
     }
 
     /// Unit view direction at `elevation_deg` above the camera's horizon and `azimuth_deg`
     /// relative to the star's azimuth (0 = towards the star).
     pub fn view_direction(&self, elevation_deg: f64, azimuth_deg: f64) -> crate::math::DVec3 {
-        crate::light::star::direction_from_elevation_azimuth(
-            elevation_deg,
-            self.file.star.azimuth_deg + azimuth_deg,
-        )
+        crate::light::star::direction_from_elevation_azimuth(elevation_deg, self.file.star.azimuth_deg + azimuth_deg)
     }
 }
 
@@ -144,9 +131,7 @@ impl Scene {
 fn one_line(msg: &str) -> String {
     msg.lines()
         .map(str::trim)
-        .filter(|l| {
-            !l.is_empty() && !l.starts_with('|') && !l.chars().all(|c| c == '^' || c == ' ')
-        })
+        .filter(|l| !l.is_empty() && !l.starts_with('|') && !l.chars().all(|c| c == '^' || c == ' '))
         .collect::<Vec<_>>()
         .join(" ")
 }

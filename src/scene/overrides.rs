@@ -42,9 +42,9 @@ pub fn apply_override(root: &mut toml::Table, assignment: &str) -> Result<(), St
                 let idx: usize = part
                     .parse()
                     .map_err(|_| format!("{here:?} is a list: index it by number"))?;
-                let slot = a.get_mut(idx).ok_or_else(|| {
-                    format!("index {idx} is out of range for {here:?} (it has {len} entries)")
-                })?;
+                let slot = a
+                    .get_mut(idx)
+                    .ok_or_else(|| format!("index {idx} is out of range for {here:?} (it has {len} entries)"))?;
                 if last {
                     *slot = value;
                     return Ok(());
@@ -63,8 +63,7 @@ mod tests {
 
     #[test]
     fn overrides_reach_nested_tables_and_lists() {
-        let mut t: toml::Table =
-            toml::from_str("[star]\nelevation_deg = 1.0\n[[a.c]]\ng = 0.1\n").unwrap();
+        let mut t: toml::Table = toml::from_str("[star]\nelevation_deg = 1.0\n[[a.c]]\ng = 0.1\n").unwrap();
         apply_override(&mut t, "star.elevation_deg=-12").unwrap();
         apply_override(&mut t, "a.c.0.g=0.8").unwrap();
         apply_override(&mut t, "render.sampler=nds").unwrap();

@@ -11,33 +11,22 @@ fn default_scene_loads() {
 
 #[test]
 fn overrides_change_values_and_are_validated() {
-    let s = Scene::load(
-        None,
-        &["star.elevation_deg=-12".into(), "render.sampler=nds".into()],
-    )
-    .unwrap();
+    let s = Scene::load(None, &["star.elevation_deg=-12".into(), "render.sampler=nds".into()]).unwrap();
     assert_eq!(s.sampler, DistanceSamplerKind::Nds);
     assert!((s.file.star.elevation_deg + 12.0).abs() < 1e-12);
-    let e = Scene::load(None, &["star.elevation_deg=120".into()])
-        .unwrap_err()
-        .0;
+    let e = Scene::load(None, &["star.elevation_deg=120".into()]).unwrap_err().0;
     assert!(
         e.contains("star.elevation_deg") && e.contains("120") && e.contains("-90 and 90"),
         "{e}"
     );
-    let e = Scene::load(None, &["render.sampler=magic".into()])
-        .unwrap_err()
-        .0;
+    let e = Scene::load(None, &["render.sampler=magic".into()]).unwrap_err().0;
     assert!(e.contains("magic") && e.contains("shadow-aware"), "{e}");
 }
 
 #[test]
 fn bad_input_names_file_key_value_and_range() {
     let cases: [(&str, &[&str]); 7] = [
-        (
-            "planet.radius_m=-5.0",
-            &["planet.radius_m", "-5", "positive"],
-        ),
+        ("planet.radius_m=-5.0", &["planet.radius_m", "-5", "positive"]),
         (
             "camera.altitude_m=-10.0",
             &["camera.altitude_m", "-10", "above the ground"],
@@ -45,10 +34,7 @@ fn bad_input_names_file_key_value_and_range() {
         ("render.spp=0", &["render.spp", "0", "at least 1"]),
         ("camera.width=0", &["camera.width", "at least 1"]),
         ("planet.colour=3", &["unknown field", "colour"]),
-        (
-            "star.elevation_deg=\"low\"",
-            &["elevation_deg", "invalid type"],
-        ),
+        ("star.elevation_deg=\"low\"", &["elevation_deg", "invalid type"]),
         (
             "atmosphere.constituent.0.density.scale_height_m=-1",
             &["scale_height_m", "-1", "positive"],

@@ -11,20 +11,33 @@ use std::sync::OnceLock;
 pub struct Table {
     x: Vec<f64>,
     y: Vec<f64>,
+    /// `Some(step)` when the abscissae are evenly spaced: the interval is then found by one
+    /// division instead of a binary search (the hot path looks up several tables per sample).
+    step: Option<f64>,
 }
 
 impl Table {
     /// Builds a table from strictly increasing `x` and matching `y`.
     pub fn new(x: Vec<f64>, y: Vec<f64>) -> Self {
-        assert!(
-            x.len() == y.len() && x.len() >= 2,
-            "a table needs two or more rows"
-        );
-        assert!(
-            x.windows(2).all(|w| w[0] < w[1]),
-            "table abscissae must increase"
-        );
-        Table { x, y }
+        assert!(x.len() == y.len() && x.len() >= 2, "a table needs two or more rows");
+        assert!(x.windows(2).all(|w| w[0] < w[1]), "table abscissae must increase");
+        let h = x[1] - x[0];
+        let even = x.windows(2).all(|w| ((w[1] - w[0]) - h).abs() <= 1e-9 * h);
+        Table {
+            x,
+            y,
+            step: even.then_some(h),
+        }
+    }
+
+    /// The same piecewise-linear function on an even grid of spacing `step`, which must
+    /// contain every abscissa of `self` (so the function is unchanged).
+    pub fn resampled(&self, step: f64) -> Self {
+        let (a, b) = (self.x[0], self.x[self.x.len() - 1]);
+        let n = ((b - a) / step).round() as usize;
+        let x: Vec<f64> = (0..=n).map(|i| a + i as f64 * step).collect();
+        let y = x.iter().map(|&v| self.eval(v)).collect();
+        Table::new(x, y)
     }
 
     /// Linear interpolation; constant extrapolation outside the table.
@@ -36,7 +49,10 @@ impl Table {
         if x >= self.x[n - 1] {
             return self.y[n - 1];
         }
-        let i = self.x.partition_point(|&v| v <= x) - 1;
+        let i = match self.step {
+            Some(h) => (((x - self.x[0]) / h) as usize).min(n - 2),
+            None => self.x.partition_point(|&v| v <= x) - 1,
+        };
         let f = (x - self.x[i]) / (self.x[i + 1] - self.x[i]);
         self.y[i] + f * (self.y[i + 1] - self.y[i])
     }
@@ -83,11 +99,7 @@ pub fn cie_xyz(lambda_nm: f64) -> [f64; 3] {
     if !(super::LAMBDA_MIN..=super::LAMBDA_MAX).contains(&lambda_nm) {
         return [0.0; 3];
     }
-    [
-        t[0].eval(lambda_nm),
-        t[1].eval(lambda_nm),
-        t[2].eval(lambda_nm),
-    ]
+    [t[0].eval(lambda_nm), t[1].eval(lambda_nm), t[2].eval(lambda_nm)]
 }
 
 /// ∫ ȳ(λ) dλ over 360–830 nm of the 5 nm table (trapezoid rule, which is exact for the
@@ -107,7 +119,10 @@ pub fn cie_y_integral() -> f64 {
 /// interpolated in the 0.5–1 nm table.
 pub fn solar_irradiance(lambda_nm: f64) -> f64 {
     static T: OnceLock<Table> = OnceLock::new();
-    T.get_or_init(|| column_table(SOLAR_CSV, 1)).eval(lambda_nm)
+    // The table's steps are 0.5 nm below 400 nm and 1 nm above: on a 0.5 nm grid it is the
+    // same function, looked up in constant time.
+    T.get_or_init(|| column_table(SOLAR_CSV, 1).resampled(0.5))
+        .eval(lambda_nm)
 }
 
 /// Ozone absorption cross-section at 233 K (m² per molecule): the 10 nm bin means of
@@ -135,20 +150,23 @@ mod tests {
         assert!((cie_xyz(555.0)[1] - 1.0).abs() < 1e-3);
         assert!((cie_xyz(600.0)[0] - 1.0622).abs() < 1e-4);
         // The CIE table's ∫ȳ is 106.857 (formulas.md §5).
-        assert!(
-            (cie_y_integral() - 106.857).abs() < 0.01,
-            "{}",
-            cie_y_integral()
-        );
+        assert!((cie_y_integral() - 106.857).abs() < 0.01, "{}", cie_y_integral());
         // G173 ETR: 1.86 W m⁻² nm⁻¹ near 500 nm; Bruneton's bin mean at 550 is 1.8504.
-        let mean550: f64 = (0..=20)
-            .map(|i| solar_irradiance(550.0 + 0.5 * i as f64))
-            .sum::<f64>()
-            / 21.0;
+        let mean550: f64 = (0..=20).map(|i| solar_irradiance(550.0 + 0.5 * i as f64)).sum::<f64>() / 21.0;
         assert!((mean550 - 1.8504).abs() < 0.05, "{mean550}");
         // Ozone cross-section near 600 nm (Chappuis peak) is about 5e-25 m².
         let o = ozone_cross_section(605.0);
         assert!((4e-25..6e-25).contains(&o), "{o}");
+    }
+
+    #[test]
+    fn resampling_keeps_the_function() {
+        let raw = column_table(SOLAR_CSV, 1);
+        let fast = raw.resampled(0.5);
+        for i in 0..2000 {
+            let l = 350.0 + 0.2371 * i as f64;
+            assert!((raw.eval(l) - fast.eval(l)).abs() <= 1e-12 * raw.eval(l), "{l}");
+        }
     }
 
     #[test]

@@ -14,26 +14,33 @@ fn tanh_at(lambda: f64) -> f64 {
     (A * (lambda - CENTRE)).tanh()
 }
 
+/// `tanh` at the range ends, computed once.
+fn range_tanh() -> (f64, f64) {
+    static T: std::sync::OnceLock<(f64, f64)> = std::sync::OnceLock::new();
+    *T.get_or_init(|| (tanh_at(LAMBDA_MIN), tanh_at(LAMBDA_MAX)))
+}
+
 /// Density (nm⁻¹) of the visible-wavelength distribution; 0 outside 360–830 nm.
 pub fn visible_pdf(lambda_nm: f64) -> f64 {
     if !(LAMBDA_MIN..=LAMBDA_MAX).contains(&lambda_nm) {
         return 0.0;
     }
-    let norm = A / (tanh_at(LAMBDA_MAX) - tanh_at(LAMBDA_MIN));
+    let (t0, t1) = range_tanh();
+    let norm = A / (t1 - t0);
     let c = (A * (lambda_nm - CENTRE)).cosh();
     norm / (c * c)
 }
 
 /// Inverse CDF of [`visible_pdf`]: maps `u` in [0, 1) to 360–830 nm.
 pub fn sample_visible(u: f64) -> f64 {
-    let (t0, t1) = (tanh_at(LAMBDA_MIN), tanh_at(LAMBDA_MAX));
+    let (t0, t1) = range_tanh();
     let l = CENTRE + (t0 + u * (t1 - t0)).atanh() / A;
     l.clamp(LAMBDA_MIN, LAMBDA_MAX)
 }
 
 /// CDF of [`visible_pdf`] (inverse of [`sample_visible`]).
 pub fn invert_visible(lambda_nm: f64) -> f64 {
-    let (t0, t1) = (tanh_at(LAMBDA_MIN), tanh_at(LAMBDA_MAX));
+    let (t0, t1) = range_tanh();
     ((tanh_at(lambda_nm) - t0) / (t1 - t0)).clamp(0.0, 1.0)
 }
 

@@ -79,10 +79,7 @@ pub fn time_to_error(passes: &[PassRecord], target: f64) -> (f64, bool) {
             }
             let q = &passes[k - 1];
             let f = (target.ln() - q.mae.ln()) / (p.mae.ln() - q.mae.ln());
-            return (
-                (q.seconds.ln() + f * (p.seconds.ln() - q.seconds.ln())).exp(),
-                false,
-            );
+            return ((q.seconds.ln() + f * (p.seconds.ln() - q.seconds.ln())).exp(), false);
         }
     }
     let last = passes.last().expect("at least one pass");
@@ -100,11 +97,7 @@ pub fn converge(
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let t0 = Instant::now();
     let (reference_img, computed) = load_or_compute(scene, dir, reference)?;
-    let reference_seconds = if computed {
-        t0.elapsed().as_secs_f64()
-    } else {
-        0.0
-    };
+    let reference_seconds = if computed { t0.elapsed().as_secs_f64() } else { 0.0 };
     let (w, h) = (scene.file.camera.width, scene.file.camera.height);
 
     let mut records: Vec<PassRecord> = Vec::new();
@@ -163,8 +156,7 @@ pub fn converge(
                 time_to_error: tte,
                 extrapolated,
                 time_to_error_speedup: base_tte / tte,
-                cost_per_sample_ratio: (last.seconds / last.spp as f64)
-                    / (base_last.seconds / base_last.spp as f64),
+                cost_per_sample_ratio: (last.seconds / last.spp as f64) / (base_last.seconds / base_last.spp as f64),
                 efficiency_ratio: eff(&last) / eff(&base_last),
             }
         })

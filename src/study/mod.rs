@@ -11,11 +11,7 @@ use crate::film::Film;
 /// Mean absolute error and root-mean-square error of a film's pixel means against a reference
 /// image (linear sRGB), over all pixels and channels.
 pub fn image_errors(film: &Film, reference: &[[f64; 3]]) -> (f64, f64) {
-    assert_eq!(
-        film.pixels.len(),
-        reference.len(),
-        "image and reference sizes differ"
-    );
+    assert_eq!(film.pixels.len(), reference.len(), "image and reference sizes differ");
     let (mut abs, mut sq) = (0.0, 0.0);
     for (p, r) in film.pixels.iter().zip(reference) {
         for c in 0..3 {
@@ -37,9 +33,7 @@ pub fn parse_samplers(list: &str) -> Result<Vec<crate::distance::DistanceSampler
         .map(crate::distance::DistanceSamplerKind::parse)
         .collect::<Result<_, _>>()?;
     if v.is_empty() {
-        return Err(
-            "--samplers: name at least one sampler (free-flight, nds, shadow-aware)".into(),
-        );
+        return Err("--samplers: name at least one sampler (free-flight, nds, shadow-aware)".into());
     }
     Ok(v)
 }

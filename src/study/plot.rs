@@ -17,9 +17,7 @@ pub struct Panel {
     pub series: Vec<Series>,
 }
 
-const COLOURS: [&str; 6] = [
-    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
-];
+const COLOURS: [&str; 6] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"];
 
 fn decade_range(v: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -35,9 +33,7 @@ fn decade_range(v: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
 /// Panels side by side, log-log, with decade grid lines and a legend.
@@ -149,17 +145,9 @@ pub fn svg_to_png(svg: &str, path: &std::path::Path) -> Result<(), String> {
     let tree = resvg::usvg::Tree::from_str(svg, &opt).map_err(|e| format!("bad SVG: {e}"))?;
     let size = tree.size().to_int_size();
     let mut pix = resvg::tiny_skia::Pixmap::new(size.width(), size.height()).ok_or("empty SVG")?;
-    resvg::render(
-        &tree,
-        resvg::tiny_skia::Transform::identity(),
-        &mut pix.as_mut(),
-    );
+    resvg::render(&tree, resvg::tiny_skia::Transform::identity(), &mut pix.as_mut());
     // Drop alpha (the plots have an opaque background) and write through the atomic PNG writer.
-    let rgb: Vec<u8> = pix
-        .data()
-        .chunks(4)
-        .flat_map(|p| [p[0], p[1], p[2]])
-        .collect();
+    let rgb: Vec<u8> = pix.data().chunks(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
     crate::film::png_io::write_png(path, size.width(), size.height(), &rgb)
 }
 

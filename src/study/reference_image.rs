@@ -103,11 +103,7 @@ pub fn reference_key(scene: &Scene) -> String {
 
 /// Loads the reference from `explicit` (any EXR of the right size with R, G, B), or from
 /// `dir/reference.exr` if its key matches, or computes and caches it there.
-pub fn load_or_compute(
-    scene: &Scene,
-    dir: &Path,
-    explicit: Option<&Path>,
-) -> Result<(Vec<[f64; 3]>, bool), String> {
+pub fn load_or_compute(scene: &Scene, dir: &Path, explicit: Option<&Path>) -> Result<(Vec<[f64; 3]>, bool), String> {
     let (w, h) = (scene.file.camera.width, scene.file.camera.height);
     let read = |p: &Path| -> Result<Vec<[f64; 3]>, String> {
         let ch = read_exr_channels(p, &["R", "G", "B"])?;
@@ -129,9 +125,7 @@ pub fn load_or_compute(
     let key = reference_key(scene);
     if cached.exists()
         && let Ok(meta) = read_exr_metadata(&cached)
-        && meta
-            .iter()
-            .any(|(k, v)| k == "dusk.reference_key" && *v == key)
+        && meta.iter().any(|(k, v)| k == "dusk.reference_key" && *v == key)
         && let Ok(img) = read(&cached)
     {
         return Ok((img, false));
