@@ -15,7 +15,7 @@
 //!
 //! A segment's column is a difference of two such values; for short segments that difference
 //! cancels (formulas.md pitfall 8), so the first `min(L, H)` metres of every segment are
-//! integrated by a 7-point Gauss-Legendre rule (error below 1e-18 relative for an exponential
+//! integrated by a 4-point Gauss-Legendre rule (error below 1e-9 relative for an exponential
 //! over one scale height) and only the rest by the Chapman difference. The column is then
 //! continuous and increasing in the segment's length, and accurate to machine precision for
 //! short segments.
@@ -80,7 +80,7 @@ pub fn exponential_column(r0: f64, mu0: f64, len: f64, r_ref: f64, h: f64) -> f6
         return quadrature_column(r0, mu0, len, r_ref, h);
     }
     let l0 = len.min(h);
-    let near = gl7_column(r0, mu0, 0.0, l0, r_ref, h);
+    let near = gl4_column(r0, mu0, l0, r_ref, h);
     if l0 >= len {
         return near;
     }
@@ -129,6 +129,23 @@ fn gl7_column(r0: f64, mu0: f64, a: f64, b: f64, r_ref: f64, h: f64) -> f64 {
     let mut s = 0.0;
     for i in 0..7 {
         s += w[i] * (-altitude_above(r0, mu0, c + hw * x[i], r_ref) / h).exp();
+    }
+    s * hw
+}
+
+/// 4-point Gauss-Legendre nodes and weights on [-1, 1] (checked against the generated rule).
+const GL4_X: [f64; 4] = [-0.861_136_311_594_052_6, -0.339_981_043_584_856_3, 0.339_981_043_584_856_3, 0.861_136_311_594_052_6];
+const GL4_W: [f64; 4] = [0.347_854_845_137_453_8, 0.652_145_154_862_546_1, 0.652_145_154_862_546_1, 0.347_854_845_137_453_8];
+
+/// 4-point Gauss-Legendre column over `[0, b]` with `b ≤ H`: the quadrature error for an
+/// exponential over one scale height is `(4!)⁴/(9·(8!)³) ≈ 6e-10` relative, below the Chapman
+/// approximation's, at four exponentials instead of seven.
+#[inline]
+fn gl4_column(r0: f64, mu0: f64, b: f64, r_ref: f64, h: f64) -> f64 {
+    let hw = 0.5 * b;
+    let mut s = 0.0;
+    for i in 0..4 {
+        s += GL4_W[i] * (-altitude_above(r0, mu0, hw * (1.0 + GL4_X[i]), r_ref) / h).exp();
     }
     s * hw
 }
@@ -231,6 +248,14 @@ pub(crate) mod tests {
             worst = worst.max(err);
         }
         worst
+    }
+
+    #[test]
+    fn four_point_rule_matches_the_generated_one() {
+        let (x, w) = crate::math::quadrature::gauss_legendre(4);
+        for i in 0..4 {
+            assert!((x[i] - GL4_X[i]).abs() < 1e-15 && (w[i] - GL4_W[i]).abs() < 1e-15);
+        }
     }
 
     #[test]

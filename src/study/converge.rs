@@ -4,7 +4,7 @@
 //! `convergence.svg` and `.png` (MAE against spp and against seconds, log-log) and
 //! `summary.json`: for each technique, the time it needs to reach the error `nds` reaches at its
 //! largest spp (interpolated on the log-log curve, or extrapolated with the Monte Carlo slope
-//! −1/2 past its last pass), its ratio to `nds` (`time_to_error_speedup`), the per-sample cost
+//! −1/2 beyond its first or last pass), its ratio to `nds` (`time_to_error_speedup`), the per-sample cost
 //! ratio (`cost_per_sample_ratio`) and the efficiency ratio 1/(MAE²·time)
 //! (`efficiency_ratio`), both at the largest spp.
 
@@ -70,12 +70,14 @@ pub fn pass_schedule(max_spp: u32) -> Vec<u32> {
 }
 
 /// Seconds at which the (seconds, MAE) curve reaches `target`: log-log interpolation between
-/// the passes that bracket it, or extrapolation with slope −1/2 from the last pass.
+/// the passes that bracket it; outside the passes, extrapolation with the Monte Carlo slope
+/// −1/2 from the nearest pass (flagged by the second value).
 pub fn time_to_error(passes: &[PassRecord], target: f64) -> (f64, bool) {
     for (k, p) in passes.iter().enumerate() {
         if p.mae <= target {
             if k == 0 {
-                return (p.seconds, false);
+                // Already below the target after the first pass: go back along MAE ∝ t^-1/2.
+                return (p.seconds * (p.mae / target).powi(2), p.mae < target);
             }
             let q = &passes[k - 1];
             let f = (target.ln() - q.mae.ln()) / (p.mae.ln() - q.mae.ln());
@@ -235,5 +237,7 @@ mod tests {
         assert!((t - 8.0).abs() < 1e-9 && !ex);
         let (t, ex) = time_to_error(&passes, 0.125);
         assert!((t - 64.0).abs() < 1e-9 && ex);
+        let (t, ex) = time_to_error(&passes, 2.0);
+        assert!((t - 0.25).abs() < 1e-9 && ex);
     }
 }
