@@ -45,6 +45,12 @@ pub struct SceneArgs {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Light transport: single or multiple (overrides render.integrator).
+    #[arg(long, value_parser = ["single", "multiple"])]
+    pub integrator: Option<String>,
+    /// Most scattering events per path with the multiple integrator (overrides render.max_depth).
+    #[arg(long)]
+    pub max_depth: Option<u32>,
 }
 
 impl SceneArgs {
@@ -56,6 +62,12 @@ impl SceneArgs {
         }
         if let Some(s) = self.seed {
             o.push(format!("render.seed={s}"));
+        }
+        if let Some(i) = &self.integrator {
+            o.push(format!("render.integrator={i}"));
+        }
+        if let Some(d) = self.max_depth {
+            o.push(format!("render.max_depth={d}"));
         }
         o
     }

@@ -60,7 +60,10 @@ fn run_probe(a: ProbeArgs) -> Result<(), dusk::CliError> {
             "radiance   {:.6e} ± {:.2e} (1 stderr) {}",
             r.radiance, r.stderr, r.units
         );
-        println!("reference  {:.6e}", r.reference);
+        match r.reference {
+            Some(v) => println!("reference  {v:.6e}"),
+            None => println!("reference  none (no deterministic reference for multiple scattering)"),
+        }
         println!("samples    {} in {:.3} s with {}", r.samples, r.seconds, r.sampler);
     }
     Ok(())

@@ -2,6 +2,7 @@
 //! error) and by the deterministic reference, at one wavelength.
 
 use crate::integrator::PathSpectra;
+use crate::integrator::multiple::multiple_scattering;
 use crate::integrator::reference::{DiskRule, reference_single};
 use crate::integrator::single::single_scattering;
 use crate::math::Ray;
@@ -16,7 +17,8 @@ use serde::Serialize;
 pub struct ProbeResult {
     pub radiance: f64,
     pub stderr: f64,
-    pub reference: f64,
+    /// The quadrature reference (single scattering only; `null` for multiple scattering).
+    pub reference: Option<f64>,
     pub samples: u64,
     pub seconds: f64,
     pub sampler: String,
@@ -39,6 +41,7 @@ pub fn probe(scene: &Scene, elevation_deg: f64, azimuth_deg: f64, lambda_nm: f64
     );
     let ps = PathSpectra::new(scene, SampledWavelengths::monochromatic(lambda_nm));
     let seed = scene.file.render.seed;
+    let multiple = scene.file.render.integrator == crate::scene::IntegratorKind::Multiple;
     let chunks = samples.div_ceil(CHUNK);
     let partial: Vec<(f64, f64)> = (0..chunks)
         .into_par_iter()
@@ -46,7 +49,11 @@ pub fn probe(scene: &Scene, elevation_deg: f64, azimuth_deg: f64, lambda_nm: f64
             let (mut s, mut s2) = (0.0, 0.0);
             for i in c * CHUNK..((c + 1) * CHUNK).min(samples) {
                 let mut st = Stream::new(i, 0, seed);
-                let l = single_scattering(scene, &ray, &ps, &mut st)[0];
+                let l = if multiple {
+                    multiple_scattering(scene, &ray, &ps, &mut st).total[0]
+                } else {
+                    single_scattering(scene, &ray, &ps, &mut st)[0]
+                };
                 s += l;
                 s2 += l * l;
             }
@@ -62,7 +69,7 @@ pub fn probe(scene: &Scene, elevation_deg: f64, azimuth_deg: f64, lambda_nm: f64
         0.0
     };
     let seconds = start.elapsed().as_secs_f64();
-    let reference = reference_single(scene, &ray, lambda_nm, DiskRule::default());
+    let reference = (!multiple).then(|| reference_single(scene, &ray, lambda_nm, DiskRule::default()));
     let units = match scene.star.irradiance {
         crate::light::Irradiance::Solar => "W m^-2 sr^-1 nm^-1",
         crate::light::Irradiance::Unit => "sr^-1 (per unit top-of-atmosphere irradiance)",

@@ -123,11 +123,12 @@ impl DensityProfile {
         }
     }
 
-    /// Relative density at altitude `h` (m).
+    /// Relative density at altitude `h` (m); layers are half-open, `[bottom, top)`, so stacked
+    /// layers do not count their shared boundary twice.
     #[inline]
     pub fn density(&self, h: f64) -> f64 {
         let (lo, hi) = self.altitude_range();
-        if h < lo || h > hi {
+        if h < lo || h >= hi {
             return 0.0;
         }
         match *self {
@@ -155,7 +156,7 @@ impl DensityProfile {
     #[inline]
     pub fn density_and_slope(&self, h: f64) -> (f64, f64) {
         let (lo, hi) = self.altitude_range();
-        if h < lo || h > hi {
+        if h < lo || h >= hi {
             return (0.0, 0.0);
         }
         match *self {

@@ -1,7 +1,8 @@
 //! OpenEXR output (and input, for round trips) via the `exr` crate: 32-bit float channels
 //! `R, G, B` (linear sRGB / Rec. 709 primaries, the radiometric units of the scene) and the
 //! per-pixel standard error of the mean as `stderr.R, stderr.G, stderr.B`, plus a sample-count
-//! channel `spp`. Metadata go into the header as text attributes (`dusk.*`).
+//! channel `spp`; multiple-scattering renders add `single.R/G/B` (light scattered once) and
+//! `multiple.R/G/B` (everything else). Metadata go into the header as text attributes (`dusk.*`).
 //! Written to a temporary file in the same directory, then renamed, so no half-written image
 //! is ever left under the final name.
 
@@ -15,7 +16,7 @@ pub fn write_exr(film: &Film, path: &Path, metadata: &[(&str, String)]) -> std::
     let channel = |name: &str, f: &dyn Fn(&super::PixelStats) -> f32| {
         AnyChannel::new(name, FlatSamples::F32(film.pixels.iter().map(f).collect()))
     };
-    let channels = vec![
+    let mut channels = vec![
         channel("R", &|p| p.mean[0] as f32),
         channel("G", &|p| p.mean[1] as f32),
         channel("B", &|p| p.mean[2] as f32),
@@ -24,6 +25,24 @@ pub fn write_exr(film: &Film, path: &Path, metadata: &[(&str, String)]) -> std::
         channel("stderr.B", &|p| p.stderr()[2] as f32),
         channel("spp", &|p| p.n as f32),
     ];
+    if let Some(single) = &film.single {
+        for (c, name) in ["R", "G", "B"].iter().enumerate() {
+            channels.push(AnyChannel::new(
+                format!("single.{name}").as_str(),
+                FlatSamples::F32(single.iter().map(|p| p.mean[c] as f32).collect()),
+            ));
+            channels.push(AnyChannel::new(
+                format!("multiple.{name}").as_str(),
+                FlatSamples::F32(
+                    film.pixels
+                        .iter()
+                        .zip(single)
+                        .map(|(t, s)| (t.mean[c] - s.mean[c]) as f32)
+                        .collect(),
+                ),
+            ));
+        }
+    }
     let mut attrs = LayerAttributes::named("dusk");
     attrs.software_name = Some(Text::from(format!("dusk {}", env!("CARGO_PKG_VERSION")).as_str()));
     for (k, v) in metadata {

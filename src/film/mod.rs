@@ -72,6 +72,9 @@ pub struct Film {
     pub width: u32,
     pub height: u32,
     pub pixels: Vec<PixelStats>,
+    /// The once-scattered part (multiple-scattering renders only); the EXR's `single` and
+    /// `multiple` (= total − single) layers.
+    pub single: Option<Vec<PixelStats>>,
 }
 
 impl Film {
@@ -80,6 +83,7 @@ impl Film {
             width,
             height,
             pixels: vec![PixelStats::default(); (width * height) as usize],
+            single: None,
         }
     }
 

@@ -1,6 +1,7 @@
 //! Integrators: the Monte Carlo single-scattering estimator with next-event estimation of the
 //! star, and the deterministic reference it is checked against.
 
+pub mod multiple;
 pub mod reference;
 pub mod single;
 

@@ -10,8 +10,10 @@ use crate::film::png_io::{check_writable, write_png};
 use crate::film::tonemap::{auto_exposure, to_srgb8};
 use crate::film::{Film, PixelStats, sample_to_rgb};
 use crate::integrator::PathSpectra;
+use crate::integrator::multiple::multiple_scattering;
 use crate::integrator::single::single_scattering;
 use crate::sampling::Stream;
+use crate::scene::IntegratorKind;
 use crate::scene::Scene;
 use crate::spectral::SampledWavelengths;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -22,16 +24,22 @@ use std::time::Instant;
 const TILE: u32 = 16;
 
 /// Adds samples `first..end` (per pixel) of the scene to `film`. Calling it for consecutive
-/// ranges gives the same image as one call for the whole range.
+/// ranges gives the same image as one call for the whole range. With the multiple-scattering
+/// integrator the film's `single` layer receives the once-scattered part.
 pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, progress: Option<&ProgressBar>) {
     let camera = Camera::from_scene(scene);
     let (w, h) = camera.resolution();
     assert_eq!((w, h), (film.width, film.height), "film and camera sizes differ");
     let seed = scene.file.render.seed;
     let mono = scene.file.render.wavelength_nm;
+    let multiple = scene.file.render.integrator == IntegratorKind::Multiple;
+    if multiple && film.single.is_none() {
+        film.single = Some(vec![PixelStats::default(); film.pixels.len()]);
+    }
     let tiles_x = w.div_ceil(TILE);
     let tiles: Vec<u32> = (0..tiles_x * h.div_ceil(TILE)).collect();
-    let results: Vec<(u32, Vec<PixelStats>)> = tiles
+    let film_ref = &*film;
+    let results: Vec<(u32, Vec<(PixelStats, PixelStats)>)> = tiles
         .par_iter()
         .map(|&tile| {
             let (tx, ty) = (tile % tiles_x * TILE, tile / tiles_x * TILE);
@@ -39,7 +47,8 @@ pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, prog
             for y in ty..(ty + TILE).min(h) {
                 for x in tx..(tx + TILE).min(w) {
                     let index = (y * w + x) as usize;
-                    let mut stats = film.pixels[index];
+                    let mut stats = film_ref.pixels[index];
+                    let mut single = film_ref.single.as_ref().map_or(PixelStats::default(), |s| s[index]);
                     for s in first..end {
                         let mut st = Stream::new(index as u64, s as u64, seed);
                         let u_film = st.uniform2();
@@ -48,17 +57,26 @@ pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, prog
                             Some(l) => SampledWavelengths::monochromatic(l),
                             None => SampledWavelengths::sample_visible(u_lambda),
                         };
-                        let rgb = match camera.generate_ray(x, y, u_film) {
+                        let (rgb, rgb_single) = match camera.generate_ray(x, y, u_film) {
                             Some(ray) => {
                                 let ps = PathSpectra::new(scene, wl);
-                                sample_to_rgb(&wl, single_scattering(scene, &ray, &ps, &mut st))
+                                if multiple {
+                                    let l = multiple_scattering(scene, &ray, &ps, &mut st);
+                                    (sample_to_rgb(&wl, l.total), sample_to_rgb(&wl, l.single))
+                                } else {
+                                    let l = sample_to_rgb(&wl, single_scattering(scene, &ray, &ps, &mut st));
+                                    (l, l)
+                                }
                             }
-                            None => [0.0; 3],
+                            None => ([0.0; 3], [0.0; 3]),
                         };
                         debug_assert!(rgb.iter().all(|v| v.is_finite()), "non-finite pixel sample {rgb:?}");
                         stats.add(rgb);
+                        if multiple {
+                            single.add(rgb_single);
+                        }
                     }
-                    out.push(stats);
+                    out.push((stats, single));
                 }
             }
             if let Some(p) = progress {
@@ -72,7 +90,11 @@ pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, prog
         let mut i = 0;
         for y in ty..(ty + TILE).min(h) {
             for x in tx..(tx + TILE).min(w) {
-                film.pixels[(y * w + x) as usize] = stats[i];
+                let index = (y * w + x) as usize;
+                film.pixels[index] = stats[i].0;
+                if let Some(s) = film.single.as_mut() {
+                    s[index] = stats[i].1;
+                }
                 i += 1;
             }
         }
@@ -115,6 +137,8 @@ pub fn write_images(scene: &Scene, film: &Film, out: &Path, seconds: f64) -> Res
         ("scene", scene.source.clone()),
         ("scene_toml", scene_toml),
         ("sampler", scene.sampler.name().to_string()),
+        ("integrator", format!("{:?}", r.integrator).to_lowercase()),
+        ("max_depth", r.max_depth.to_string()),
         ("spp", r.spp.to_string()),
         ("seed", r.seed.to_string()),
         ("render_seconds", format!("{seconds:.3}")),

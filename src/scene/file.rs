@@ -32,10 +32,14 @@ pub struct PlanetSection {
     /// Lowest elevation of the terrain relative to `radius_m` (m, ≤ 0): the shadow cylinder's
     /// radius is `radius_m + lowest_elevation_m`. −8848 gives the conservative (Everest) cylinder.
     pub lowest_elevation_m: f64,
+    /// Lambertian ground albedo (0…1) for multiple scattering. Default: 0.3 with
+    /// `atmosphere.preset = "full"`, else 0 (a black ground, as in validation scenes).
+    pub ground_albedo: Option<f64>,
 }
 impl Default for PlanetSection {
     fn default() -> Self {
         PlanetSection {
+            ground_albedo: None,
             radius_m: 6_371_000.0,
             lowest_elevation_m: 0.0,
         }
@@ -70,11 +74,52 @@ impl Default for StarSection {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AtmosphereSection {
-    /// Altitude of the top of the atmosphere (m).
-    pub top_altitude_m: f64,
+    /// Altitude of the top of the atmosphere (m). Default: 100 km, or 2000 km with the full preset.
+    #[serde(default)]
+    pub top_altitude_m: Option<f64>,
+    /// `"full"`: the paper's full model (see `scene::preset`); its constituents come first and
+    /// any `[[atmosphere.constituent]]` tables are added to them.
+    #[serde(default)]
+    pub preset: Option<Preset>,
+    /// Full preset: total ozone column (Dobson units). Default 300.
+    #[serde(default)]
+    pub ozone_du: Option<f64>,
+    /// Full preset: aerosol optical depth at 550 nm (vertical, from the ground). Default 0.1.
+    #[serde(default)]
+    pub aerosol_optical_depth: Option<f64>,
+    /// Full preset: aerosol Ångström exponent. Default 1.3.
+    #[serde(default)]
+    pub aerosol_angstrom_exponent: Option<f64>,
+    /// Full preset: aerosol single-scattering albedo. Default 0.9.
+    #[serde(default)]
+    pub aerosol_single_scattering_albedo: Option<f64>,
+    /// Full preset: aerosol scale height (m). Default 1200.
+    #[serde(default)]
+    pub aerosol_scale_height_m: Option<f64>,
+    /// Full preset: Cornette-Shanks asymmetry of the aerosols. Default 0.76.
+    #[serde(default)]
+    pub aerosol_g: Option<f64>,
     /// The constituents, as `[[atmosphere.constituent]]` tables.
     #[serde(default)]
     pub constituent: Vec<ConstituentSection>,
+}
+
+/// Atmosphere presets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preset {
+    /// US Standard Atmosphere 1976 air in three exponential layers, ozone, aerosols.
+    Full,
+}
+
+/// Which light transport to compute.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorKind {
+    /// Single scattering with NEE of the star (the paper's Fig. 1–7, 10).
+    Single,
+    /// Path-traced multiple scattering with NEE on every segment (Fig. 8, 9).
+    Multiple,
 }
 
 /// `[[atmosphere.constituent]]`
@@ -159,10 +204,20 @@ pub struct RenderSection {
     pub seed: u64,
     /// Exposure in EV relative to the automatic exposure (PNG only).
     pub exposure_ev: f64,
+    /// `"single"` or `"multiple"` scattering.
+    pub integrator: IntegratorKind,
+    /// Multiple scattering: most scattering events per path (≥ 1; 1 equals single scattering).
+    pub max_depth: u32,
+    /// Multiple scattering: weight NEE of the star against phase sampling that reaches the
+    /// star by the balance heuristic (`true`), or leave the star to NEE alone (`false`).
+    pub light_mis: bool,
 }
 impl Default for RenderSection {
     fn default() -> Self {
         RenderSection {
+            integrator: IntegratorKind::Single,
+            max_depth: 32,
+            light_mis: true,
             sampler: DistanceSamplerKind::ShadowAware,
             mis: HeroMis::Balance,
             wavelength_nm: None,
@@ -182,6 +237,21 @@ fn check(ok: bool, key: &str, value: impl std::fmt::Display, allowed: &str) -> R
 }
 
 impl SceneFile {
+    /// The top of the atmosphere (m), with the preset's default.
+    pub fn top_altitude_m(&self) -> f64 {
+        self.atmosphere.top_altitude_m.unwrap_or(match self.atmosphere.preset {
+            Some(Preset::Full) => 2_000_000.0,
+            None => 100_000.0,
+        })
+    }
+
+    /// The ground albedo, with the preset's default.
+    pub fn ground_albedo(&self) -> f64 {
+        self.planet
+            .ground_albedo
+            .unwrap_or(if self.atmosphere.preset.is_some() { 0.3 } else { 0.0 })
+    }
+
     /// Range checks; the message names the key, its value and what is allowed.
     pub fn validate(&self) -> Result<(), String> {
         let p = &self.planet;
@@ -217,17 +287,18 @@ impl SceneFile {
             "must be in (0, 10] degrees",
         )?;
         let a = &self.atmosphere;
+        let top = self.top_altitude_m();
         check(
-            a.top_altitude_m > 0.0 && a.top_altitude_m.is_finite(),
+            top > 0.0 && top.is_finite(),
             "atmosphere.top_altitude_m",
-            a.top_altitude_m,
+            top,
             "must be a positive number of metres",
         )?;
         check(
-            !a.constituent.is_empty(),
+            !a.constituent.is_empty() || a.preset.is_some(),
             "atmosphere.constituent",
             "[]",
-            "needs at least one [[atmosphere.constituent]]",
+            "needs at least one [[atmosphere.constituent]] (or atmosphere.preset = \"full\")",
         )?;
         let c = &self.camera;
         check(
@@ -272,6 +343,72 @@ impl SceneFile {
             r.exposure_ev,
             "must be a finite number",
         )?;
+        check(r.max_depth >= 1, "render.max_depth", r.max_depth, "must be at least 1")?;
+        if let Some(al) = p.ground_albedo {
+            check(
+                (0.0..=1.0).contains(&al),
+                "planet.ground_albedo",
+                al,
+                "must be between 0 and 1",
+            )?;
+        }
+        let opt = |key: &str, v: Option<f64>, ok: &dyn Fn(f64) -> bool, allowed: &str| match v {
+            Some(x) => check(ok(x), key, x, allowed),
+            None => Ok(()),
+        };
+        opt(
+            "atmosphere.ozone_du",
+            a.ozone_du,
+            &|x| (0.0..1e4).contains(&x),
+            "must be in [0, 10000) Dobson units",
+        )?;
+        opt(
+            "atmosphere.aerosol_optical_depth",
+            a.aerosol_optical_depth,
+            &|x| (0.0..100.0).contains(&x),
+            "must be in [0, 100)",
+        )?;
+        opt(
+            "atmosphere.aerosol_angstrom_exponent",
+            a.aerosol_angstrom_exponent,
+            &|x| x.abs() < 10.0,
+            "must be in (-10, 10)",
+        )?;
+        opt(
+            "atmosphere.aerosol_single_scattering_albedo",
+            a.aerosol_single_scattering_albedo,
+            &|x| (0.0..=1.0).contains(&x),
+            "must be between 0 and 1",
+        )?;
+        opt(
+            "atmosphere.aerosol_scale_height_m",
+            a.aerosol_scale_height_m,
+            &|x| x > 0.0 && x < 1e6,
+            "must be positive (m)",
+        )?;
+        opt(
+            "atmosphere.aerosol_g",
+            a.aerosol_g,
+            &|x| x > -1.0 && x < 1.0,
+            "must be in (-1, 1)",
+        )?;
+        if a.preset.is_none() {
+            for (k, v) in [
+                ("ozone_du", a.ozone_du),
+                ("aerosol_optical_depth", a.aerosol_optical_depth),
+                ("aerosol_angstrom_exponent", a.aerosol_angstrom_exponent),
+                ("aerosol_single_scattering_albedo", a.aerosol_single_scattering_albedo),
+                ("aerosol_scale_height_m", a.aerosol_scale_height_m),
+                ("aerosol_g", a.aerosol_g),
+            ] {
+                check(
+                    v.is_none(),
+                    &format!("atmosphere.{k}"),
+                    v.unwrap_or(0.0),
+                    "applies only with atmosphere.preset = \"full\"",
+                )?;
+            }
+        }
         Ok(())
     }
 }

@@ -5,6 +5,7 @@
 
 mod file;
 mod overrides;
+pub mod preset;
 
 pub use file::*;
 pub use overrides::apply_override;
@@ -79,21 +80,21 @@ impl Scene {
     pub fn build(source: &str, file: SceneFile) -> Result<Scene, SceneError> {
         file.validate().map_err(|e| SceneError(format!("{source}: {e}")))?;
         let r = file.planet.radius_m;
+        let mut constituents = match file.atmosphere.preset {
+            Some(Preset::Full) => preset::full_constituents(&file.atmosphere),
+            None => Vec::new(),
+        };
+        constituents.extend(file.atmosphere.constituent.iter().map(|c| Constituent {
+            name: c.name.clone(),
+            profile: c.density,
+            scattering: c.scattering,
+            absorption: c.absorption,
+            phase: c.phase,
+        }));
         let atmosphere = Atmosphere {
             planet_radius: r,
-            top_radius: r + file.atmosphere.top_altitude_m,
-            constituents: file
-                .atmosphere
-                .constituent
-                .iter()
-                .map(|c| Constituent {
-                    name: c.name.clone(),
-                    profile: c.density,
-                    scattering: c.scattering,
-                    absorption: c.absorption,
-                    phase: c.phase,
-                })
-                .collect(),
+            top_radius: r + file.top_altitude_m(),
+            constituents,
         };
         atmosphere
             .validate()

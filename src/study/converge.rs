@@ -69,23 +69,25 @@ pub fn pass_schedule(max_spp: u32) -> Vec<u32> {
     v
 }
 
-/// Seconds at which the (seconds, MAE) curve reaches `target`: log-log interpolation between
-/// the passes that bracket it; outside the passes, extrapolation with the Monte Carlo slope
-/// −1/2 from the nearest pass (flagged by the second value).
+/// Seconds at which the (seconds, MAE) curve reaches `target` for good: the first pass after
+/// which every later pass stays at or below `target`, interpolated log-log with the pass
+/// before it. Where even the first pass is below, or the last is still above, the Monte Carlo
+/// slope MAE ∝ t^−1/2 extrapolates from that pass (flagged by the second value). Heavy-tailed
+/// techniques (NDS at deep twilight) can show a *lower* MAE at 1 spp, when every sample misses
+/// the lit part, than later; requiring the curve to stay below keeps that from counting.
 pub fn time_to_error(passes: &[PassRecord], target: f64) -> (f64, bool) {
-    for (k, p) in passes.iter().enumerate() {
-        if p.mae <= target {
-            if k == 0 {
-                // Already below the target after the first pass: go back along MAE ∝ t^-1/2.
-                return (p.seconds * (p.mae / target).powi(2), p.mae < target);
-            }
-            let q = &passes[k - 1];
-            let f = (target.ln() - q.mae.ln()) / (p.mae.ln() - q.mae.ln());
-            return ((q.seconds.ln() + f * (p.seconds.ln() - q.seconds.ln())).exp(), false);
-        }
-    }
     let last = passes.last().expect("at least one pass");
-    (last.seconds * (last.mae / target).powi(2), true)
+    if last.mae > target {
+        return (last.seconds * (last.mae / target).powi(2), true);
+    }
+    let k = passes.iter().rposition(|p| p.mae > target).map_or(0, |i| i + 1);
+    let p = &passes[k];
+    if k == 0 {
+        return (p.seconds * (p.mae / target).powi(2), p.mae < target);
+    }
+    let q = &passes[k - 1];
+    let f = (target.ln() - q.mae.ln()) / (p.mae.ln() - q.mae.ln());
+    ((q.seconds.ln() + f * (p.seconds.ln() - q.seconds.ln())).exp(), false)
 }
 
 /// Runs the study and writes its files into `dir`.
@@ -141,14 +143,19 @@ pub fn converge(
     let base = of(baseline);
     let base_last = base.last().expect("baseline passes").clone();
     let target = base_last.mae;
-    let (base_tte, _) = time_to_error(&base, target);
+    // By definition the baseline reaches its own final error at its final time.
+    let base_tte = base_last.seconds;
     let eff = |r: &PassRecord| 1.0 / (r.mae * r.mae * r.seconds);
     let techniques = samplers
         .iter()
         .map(|&k| {
             let passes = of(k);
             let last = passes.last().expect("passes").clone();
-            let (tte, extrapolated) = time_to_error(&passes, target);
+            let (tte, extrapolated) = if k == baseline {
+                (base_tte, false)
+            } else {
+                time_to_error(&passes, target)
+            };
             TechniqueSummary {
                 technique: k.name().into(),
                 spp: last.spp,
@@ -239,5 +246,10 @@ mod tests {
         assert!((t - 64.0).abs() < 1e-9 && ex);
         let (t, ex) = time_to_error(&passes, 2.0);
         assert!((t - 0.25).abs() < 1e-9 && ex);
+        // A curve that dips below the target early and comes back up counts from where it
+        // stays below.
+        let bumpy = [rec(1.0, 0.1), rec(2.0, 0.4), rec(4.0, 0.2), rec(8.0, 0.1)];
+        let (t, ex) = time_to_error(&bumpy, 0.2);
+        assert!((t - 4.0).abs() < 1e-9 && !ex, "{t}");
     }
 }
