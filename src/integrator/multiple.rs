@@ -14,14 +14,16 @@
 //! direction) pair: `p_A = p_nee(t|ω)/Ω` and `p_B = q·p_ff(t)·p_phase(ω)`, with `q` the
 //! probability that the path continues. Without it (`"none"`), only NEE sees the star.
 //!
-//! Paths are driven by the hero wavelength: distance and direction pdfs are the hero's and the
-//! other wavelengths carry the ratio `f_j/p_hero` (unbiased per wavelength; the balance
-//! heuristic over wavelengths is used for single scattering only).
+//! **Spectral MIS.** Paths are driven by the hero wavelength, and every decision's pdf is also
+//! evaluated for the other three (pbrt-v4's scheme): `beta_j = f_j/p_hero` and
+//! `r_k = p_k/p_hero` accumulate along the path, and each contribution is divided by the mean of
+//! `r_k` times the strategy densities, which is the balance heuristic over the (wavelength,
+//! strategy) pairs: `F_j = f_j / mean_k[prefix_k (p_A,k + p_B,k)]`.
 
 use super::PathSpectra;
-use super::single::{NeeWeight, segment_nee};
+use super::single::segment_nee;
 use crate::atmosphere::{Atmosphere, MAX_CONSTITUENTS};
-use crate::distance::{DistanceSamplerKind, PreparedDistance};
+use crate::distance::PreparedDistance;
 use crate::math::frame::Frame;
 use crate::math::sphere::intersect_sphere;
 use crate::math::{DVec3, Ray};
@@ -46,10 +48,8 @@ struct PhaseVertex {
     ray: Ray,
     iv: crate::atmosphere::AtmosphereInterval,
     t: f64,
-    /// `q·p_ff(t)·p_phase(ω)` is assembled from these when a direction is known.
-    continue_prob: f64,
-    p_ff: f64,
-    p_dir: f64,
+    /// `q·p_ff,k(t)·p_phase,k(ω)` of the collision and direction, per wavelength.
+    p_b: SampledSpectrum,
 }
 
 /// One path-traced estimate of the radiance along `-ray.dir` at the ray origin.
@@ -59,7 +59,9 @@ pub fn multiple_scattering(scene: &Scene, camera_ray: &Ray, ps: &PathSpectra, st
     let light_mis = scene.file.render.light_mis;
     let albedo = scene.file.ground_albedo();
     let mut out = OrderedRadiance::default();
+    // f/p_hero and p_k/p_hero of the path so far.
     let mut beta = SampledSpectrum::splat(1.0);
+    let mut r = SampledSpectrum::splat(1.0);
     let mut ray = *camera_ray;
     let mut phase_vertex: Option<PhaseVertex> = None;
     let weights_h: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|c| ps.k.sigma_t[c][0]);
@@ -84,7 +86,7 @@ pub fn multiple_scattering(scene: &Scene, camera_ray: &Ray, ps: &PathSpectra, st
         let q = if depth == max_depth {
             0.0
         } else if depth >= 3 {
-            beta.0.iter().fold(0.0f64, |a, &b| a.max(b)).min(1.0)
+            (beta / r.mean()).0.iter().fold(0.0f64, |a, &b| a.max(b)).min(1.0)
         } else {
             1.0
         };
@@ -92,22 +94,16 @@ pub fn multiple_scattering(scene: &Scene, camera_ray: &Ray, ps: &PathSpectra, st
         let (u_ff, u_rr, u_dir) = (st.uniform(), st.uniform(), st.uniform2());
 
         // Next-event estimation of the star along this segment.
-        let nee = segment_nee(
-            scene,
-            &ray,
-            iv,
-            ps,
-            omega_u,
-            u_nee,
-            NeeWeight::Path {
-                continue_prob: q,
-                light_mis,
-            },
-        );
-        let c = beta * nee;
-        out.total += c;
-        if depth == 1 {
-            out.single += c;
+        if let Some(n) = segment_nee(scene, &ray, iv, ps, omega_u, u_nee) {
+            let competing = if light_mis { q } else { 0.0 };
+            let denom = (r * (n.p_nee + n.p_phase_escape * competing)).mean();
+            if denom > 0.0 {
+                let c = beta * n.f / denom;
+                out.total += c;
+                if depth == 1 {
+                    out.single += c;
+                }
+            }
         }
         if q <= 0.0 || u_rr >= q {
             break;
@@ -127,53 +123,44 @@ pub fn multiple_scattering(scene: &Scene, camera_ray: &Ray, ps: &PathSpectra, st
                 let tau = Atmosphere::tau_from_columns(&col, &ps.k);
                 let x = ray.at(t);
                 let d = atm.densities(x.length());
-                let (_, sigma_t) = atm.sigma_at(x.length(), &ps.k);
-                let p_ff = sigma_t[0] * (-tau[0]).exp();
-                // Pick a constituent in proportion to its hero scattering, sample its phase.
-                let mut sig_s_h = [0.0; MAX_CONSTITUENTS];
-                let mut total_h = 0.0;
-                for i in 0..ps.k.count {
-                    sig_s_h[i] = ps.k.sigma_s[i][0] * d[i];
-                    total_h += sig_s_h[i];
-                }
-                if total_h <= 0.0 || p_ff <= 0.0 {
+                let (sigma_s, sigma_t) = atm.sigma_at(x.length(), &ps.k);
+                let p_ff = sigma_t * tau.exp_neg();
+                if sigma_s[0] <= 0.0 || p_ff[0] <= 0.0 {
                     break;
                 }
-                let mut pick = u_dir[0] * total_h;
+                // Pick a constituent in proportion to its hero scattering, sample its phase.
+                let mut pick = u_dir[0] * sigma_s[0];
                 let mut chosen = ps.k.count - 1;
                 for i in 0..ps.k.count {
-                    if pick < sig_s_h[i] {
+                    let si = ps.k.sigma_s[i][0] * d[i];
+                    if pick < si {
                         chosen = i;
                         break;
                     }
-                    pick -= sig_s_h[i];
+                    pick -= si;
                 }
-                let u0 = (pick / sig_s_h[chosen]).clamp(0.0, 1.0 - f64::EPSILON);
+                let s_chosen = ps.k.sigma_s[chosen][0] * d[chosen];
+                let u0 = (pick / s_chosen).clamp(0.0, 1.0 - f64::EPSILON);
                 let smp = atm.constituents[chosen].phase.sample(ray.dir, [u0, u_dir[1]]);
-                // Mixture phase pdf (hero) and per-wavelength scattering f.
-                let mut p_dir = 0.0;
+                // Per wavelength: f = T σ_s,mix(μ); pdf = p_ff · p_phase,mix(μ).
                 let mut f = SampledSpectrum::zero();
                 for i in 0..ps.k.count {
                     if d[i] > 0.0 {
-                        let p = atm.constituents[i].phase.eval(smp.mu);
-                        p_dir += sig_s_h[i] * p / total_h;
-                        f += ps.k.sigma_s[i] * (d[i] * p);
+                        f += ps.k.sigma_s[i] * (d[i] * atm.constituents[i].phase.eval(smp.mu));
                     }
                 }
-                beta = beta * tau.exp_neg() * f / (p_ff * p_dir);
-                phase_vertex = Some(PhaseVertex {
-                    ray,
-                    iv,
-                    t,
-                    continue_prob: q,
-                    p_ff,
-                    p_dir,
-                });
+                let p_dir = SampledSpectrum::from_fn(|k| if sigma_s[k] > 0.0 { f[k] / sigma_s[k] } else { 0.0 });
+                let p = p_ff * p_dir;
+                beta = beta * tau.exp_neg() * f / p[0];
+                r = r * p / p[0];
+                phase_vertex = Some(PhaseVertex { ray, iv, t, p_b: p * q });
                 ray = Ray::new(x, smp.dir);
             }
             None => {
-                // No collision on this segment: weight by T_j / T_hero.
-                beta *= tau_full.exp_neg() / (-tau_full[0]).exp();
+                // No collision on this segment: probability T_k for each hero k.
+                let tr = tau_full.exp_neg();
+                beta *= tr / tr[0];
+                r = r * tr / tr[0];
                 if iv.hits_ground {
                     // The ground: NEE of the star, then a cosine-distributed bounce.
                     if albedo <= 0.0 {
@@ -189,7 +176,7 @@ pub fn multiple_scattering(scene: &Scene, camera_ray: &Ray, ps: &PathSpectra, st
                         let to_star = Ray::new(x, omega);
                         let t_top = intersect_sphere(&to_star, atm.top_radius).map_or(0.0, |(_, t1)| t1.max(0.0));
                         let tau_star = atm.optical_depth(&to_star, 0.0, t_top, &ps.k);
-                        let c = beta * tau_star.exp_neg() * ps.irradiance * (albedo / PI * cos);
+                        let c = beta * tau_star.exp_neg() * ps.irradiance * (albedo / PI * cos / r.mean());
                         out.total += c;
                         if depth == 1 {
                             out.single += c;
@@ -208,9 +195,11 @@ pub fn multiple_scattering(scene: &Scene, camera_ray: &Ray, ps: &PathSpectra, st
                         && scene.star.contains(ray.dir)
                         && let Some(pv) = phase_vertex
                     {
-                        let w = phase_mis_weight(scene, ps, &pv, ray.dir);
-                        let c = beta * ps.irradiance * (w / scene.star.solid_angle());
-                        out.total += c;
+                        let ratio = p_nee_over_p_b(scene, ps, &pv, ray.dir, tr);
+                        let denom = (r * (SampledSpectrum::splat(1.0) + ratio)).mean();
+                        if denom > 0.0 {
+                            out.total += beta * ps.irradiance / (scene.star.solid_angle() * denom);
+                        }
                     }
                     break;
                 }
@@ -224,18 +213,21 @@ pub fn multiple_scattering(scene: &Scene, camera_ray: &Ray, ps: &PathSpectra, st
     out
 }
 
-/// Balance-heuristic weight of phase sampling for a direction `omega` in the star's disk,
-/// scattered at `pv`: `p_B / (p_A + p_B)`.
-fn phase_mis_weight(scene: &Scene, ps: &PathSpectra, pv: &PhaseVertex, omega: DVec3) -> f64 {
+/// `p_A,k / p_B,k` for a phase-sampled direction `omega` into the star's disk from the
+/// collision `pv`, whose continuation escaped with transmittance `escape` (per wavelength):
+/// `p_A = p_nee(t|ω)/Ω`, `p_B = q p_ff p_phase T_escape`.
+fn p_nee_over_p_b(
+    scene: &Scene,
+    ps: &PathSpectra,
+    pv: &PhaseVertex,
+    omega: DVec3,
+    escape: SampledSpectrum,
+) -> SampledSpectrum {
     let atm = &scene.atmosphere;
     let prep = PreparedDistance::new(scene.sampler, atm, &ps.k, &pv.ray, pv.iv, omega, scene.shadow_radius);
-    let p_a = if prep.kind == DistanceSamplerKind::FreeFlight && prep.is_empty() {
-        0.0
-    } else {
-        prep.pdf(atm, &ps.k, &pv.ray, pv.t)[0] / scene.star.solid_angle()
-    };
-    let p_b = pv.continue_prob * pv.p_ff * pv.p_dir;
-    if p_a + p_b > 0.0 { p_b / (p_a + p_b) } else { 0.0 }
+    let p_a = prep.pdf(atm, &ps.k, &pv.ray, pv.t) / scene.star.solid_angle();
+    let p_b = pv.p_b * escape;
+    SampledSpectrum::from_fn(|k| if p_b[k] > 0.0 { p_a[k] / p_b[k] } else { 0.0 })
 }
 
 fn hits_planet(atm: &Atmosphere, ray: &Ray) -> bool {

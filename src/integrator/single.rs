@@ -21,15 +21,18 @@ use crate::sampling::Stream;
 use crate::scene::Scene;
 use crate::spectral::SampledSpectrum;
 
-/// How a segment's NEE estimate is weighted.
+/// The parts of one segment-NEE sample, per wavelength, for the caller to weight.
 #[derive(Clone, Copy, Debug)]
-pub enum NeeWeight {
-    /// Single scattering: divide by the scene's hero-MIS distance pdf.
-    Single,
-    /// Inside a path: divide by the hero pdf and, when `light_mis` is set, weight by the
-    /// balance heuristic against phase sampling of the star from a free-flight collision on the
-    /// same segment, which the path continues with probability `continue_prob`.
-    Path { continue_prob: f64, light_mis: bool },
+pub struct NeeSample {
+    /// `T(l1, t) Σ σ_s,c p_c(ω·d) T_star E` (the integrand over the star's direction density:
+    /// the `1/Ω` of the direction pdf and the `E/Ω` of the radiance cancel).
+    pub f: SampledSpectrum,
+    /// Distance pdf of the NEE sampler at `t` for each wavelength as hero.
+    pub p_nee: SampledSpectrum,
+    /// `Ω · p_ff(t) · p_phase(ω) · T_star`: the density (times Ω) with which a free-flight
+    /// collision followed by phase sampling and an escape would produce the same pair
+    /// `(t, ω)`, for each wavelength as hero (the competing strategy of the light MIS).
+    pub p_phase_escape: SampledSpectrum,
 }
 
 /// One single-scattering estimate of the radiance (W m⁻² sr⁻¹ nm⁻¹) arriving along `-ray.dir`
@@ -38,10 +41,18 @@ pub fn single_scattering(scene: &Scene, ray: &Ray, ps: &PathSpectra, stream: &mu
     // Sample the star direction first: the shadow cylinder is fitted about it.
     let omega_u = stream.uniform2();
     let u = stream.uniform();
-    match scene.atmosphere.interval(ray) {
-        Some(iv) => segment_nee(scene, ray, iv, ps, omega_u, u, NeeWeight::Single),
-        None => SampledSpectrum::zero(),
-    }
+    let Some(iv) = scene.atmosphere.interval(ray) else {
+        return SampledSpectrum::zero();
+    };
+    let Some(n) = segment_nee(scene, ray, iv, ps, omega_u, u) else {
+        return SampledSpectrum::zero();
+    };
+    let l = match scene.mis {
+        HeroMis::Balance => n.f / n.p_nee.mean(),
+        HeroMis::Hero => n.f / n.p_nee[0],
+    };
+    debug_assert!(l.is_finite(), "non-finite single-scattering estimate {l:?}");
+    l
 }
 
 /// Next-event estimation of the star along one segment `iv` of `ray`: star direction from
@@ -53,17 +64,14 @@ pub fn segment_nee(
     ps: &PathSpectra,
     omega_u: [f64; 2],
     u: f64,
-    weight: NeeWeight,
-) -> SampledSpectrum {
+) -> Option<NeeSample> {
     let atm = &scene.atmosphere;
     let omega = scene.star.sample_direction(omega_u);
     let prep = PreparedDistance::new(scene.sampler, atm, &ps.k, ray, iv, omega, scene.shadow_radius);
     if prep.is_empty() {
-        return SampledSpectrum::zero();
+        return None;
     }
-    let Some(ds) = prep.sample(atm, &ps.k, ray, u) else {
-        return SampledSpectrum::zero();
-    };
+    let ds = prep.sample(atm, &ps.k, ray, u)?;
     let x = ray.at(ds.t);
 
     // Trace the star's visibility against the planet, then its transmittance.
@@ -71,7 +79,7 @@ pub fn segment_nee(
     if let Some((g0, _)) = intersect_sphere(&to_star, atm.planet_radius)
         && g0 > 0.0
     {
-        return SampledSpectrum::zero();
+        return None;
     }
     let t_top = intersect_sphere(&to_star, atm.top_radius).map_or(0.0, |(_, t1)| t1.max(0.0));
     let tau_star = atm.optical_depth(&to_star, 0.0, t_top, &ps.k);
@@ -80,34 +88,31 @@ pub fn segment_nee(
     let mu = omega.dot(ray.dir);
     let d = atm.densities(x.length());
     let mut scatter = SampledSpectrum::zero();
-    let mut sigma_s_hero = 0.0;
+    let mut sigma_s = SampledSpectrum::zero();
     for (c, con) in atm.constituents.iter().enumerate() {
         if d[c] > 0.0 {
             scatter += ps.k.sigma_s[c] * (d[c] * con.phase.eval(mu));
-            sigma_s_hero += ps.k.sigma_s[c][0] * d[c];
+            sigma_s += ps.k.sigma_s[c] * d[c];
         }
     }
-    let f = (ds.tau + tau_star).exp_neg() * scatter * ps.irradiance;
-    let l = match weight {
-        NeeWeight::Single => match scene.mis {
-            HeroMis::Balance => f / ds.pdf.mean(),
-            HeroMis::Hero => f / ds.pdf[0],
-        },
-        NeeWeight::Path {
-            continue_prob,
-            light_mis,
-        } => {
-            let w = if light_mis && continue_prob > 0.0 && sigma_s_hero > 0.0 {
-                // p_A = p_nee(t|ω) p(ω); p_B = q p_ff(t) p_phase(ω).
-                let p_a = ds.pdf[0] / scene.star.solid_angle();
-                let p_b = continue_prob * ds.sigma_t[0] * (-ds.tau[0]).exp() * scatter[0] / sigma_s_hero;
-                p_a / (p_a + p_b)
-            } else {
-                1.0
-            };
-            f * (w / ds.pdf[0])
+    let t_star = tau_star.exp_neg();
+    let f = ds.tau.exp_neg() * t_star * scatter * ps.irradiance;
+    let omega_sr = scene.star.solid_angle();
+    let p_phase_escape = SampledSpectrum::from_fn(|k| {
+        if sigma_s[k] > 0.0 {
+            omega_sr * ds.sigma_t[k] * (-ds.tau[k]).exp() * (scatter[k] / sigma_s[k]) * t_star[k]
+        } else {
+            0.0
         }
-    };
-    debug_assert!(l.is_finite(), "non-finite NEE estimate {l:?}");
-    l
+    });
+    debug_assert!(
+        f.is_finite() && ds.pdf.is_finite(),
+        "non-finite NEE sample {f:?} {:?}",
+        ds.pdf
+    );
+    Some(NeeSample {
+        f,
+        p_nee: ds.pdf,
+        p_phase_escape,
+    })
 }

@@ -152,4 +152,75 @@ mod tests {
         assert!((tau - 0.1).abs() < 1e-9, "{tau}");
         assert_eq!(s.file.ground_albedo(), 0.3);
     }
+
+    /// Optical depth through the layer stack (three air layers, ozone tent, aerosols) agrees
+    /// with adaptive quadrature to 1e-5 relative across the layer boundaries.
+    #[test]
+    fn layer_stack_optical_depth_matches_quadrature() {
+        use crate::math::quadrature::integrate;
+        use crate::math::sphere::intersect_sphere_r_mu;
+        use crate::spectral::SampledWavelengths;
+        let s = Scene::from_str("full.toml", "[atmosphere]\npreset = \"full\"\n", &[]).unwrap();
+        let atm = &s.atmosphere;
+        let r = atm.planet_radius;
+        let k = atm.coefficients(&SampledWavelengths {
+            lambda: [400.0, 500.0, 600.0, 700.0],
+            pdf: [1.0; 4],
+        });
+        let top = atm.top_radius;
+        let to = |r0: f64, mu0: f64, rad: f64, far: bool| {
+            let (a, b) = intersect_sphere_r_mu(r0, mu0, rad).unwrap();
+            if far { b } else { a }
+        };
+        let periapsis_mu = |r0: f64, rp: f64| -(1.0 - (rp / r0).powi(2)).sqrt();
+        let rays = [
+            ("ground up", r + 1.0, 1.0, to(r + 1.0, 1.0, top, true)),
+            ("ground horizon", r + 1.0, 0.0, to(r + 1.0, 0.0, top, true)),
+            (
+                "from 30 km through 12 km",
+                r + 30e3,
+                periapsis_mu(r + 30e3, r + 12e3),
+                to(r + 30e3, periapsis_mu(r + 30e3, r + 12e3), top, true),
+            ),
+            (
+                "from 100 km through 5 km",
+                r + 100e3,
+                periapsis_mu(r + 100e3, r + 5e3),
+                to(r + 100e3, periapsis_mu(r + 100e3, r + 5e3), top, true),
+            ),
+            ("from the top to the ground", top, -0.9, to(top, -0.9, r, false)),
+            (
+                "from 400 km through 50 km",
+                r + 400e3,
+                periapsis_mu(r + 400e3, r + 50e3),
+                to(r + 400e3, periapsis_mu(r + 400e3, r + 50e3), top, true),
+            ),
+        ];
+        for (name, r0, mu0, len) in rays {
+            let cols = atm.columns_r_mu(r0, mu0, len);
+            let tau = crate::atmosphere::Atmosphere::tau_from_columns(&cols, &k);
+            // Break points: every shell crossing and the periapsis.
+            let mut cuts = vec![0.0, len, (-r0 * mu0).clamp(0.0, len)];
+            for h in [10e3, 11e3, 25e3, 40e3, 60e3] {
+                if let Some((a, b)) = intersect_sphere_r_mu(r0, mu0, r + h) {
+                    cuts.extend([a, b].into_iter().filter(|t| *t > 0.0 && *t < len));
+                }
+            }
+            cuts.sort_by(f64::total_cmp);
+            for j in 0..4 {
+                let f = |t: f64| {
+                    let (rr, _) = crate::atmosphere::density::radius_mu(r0, mu0, t);
+                    let d = atm.densities(rr);
+                    (0..k.count).map(|c| k.sigma_t[c][j] * d[c]).sum::<f64>()
+                };
+                let want: f64 = cuts.windows(2).map(|w| integrate(f, w[0], w[1], 1e-12, 0.0)).sum();
+                assert!(
+                    (tau[j] - want).abs() <= 1e-5 * want,
+                    "{name}, λ{j}: τ = {} vs {want} ({:.1e})",
+                    tau[j],
+                    tau[j] / want - 1.0
+                );
+            }
+        }
+    }
 }

@@ -25,6 +25,8 @@ pub struct CompareEntry {
     pub seconds: f64,
     pub mae: f64,
     pub rmse: f64,
+    /// Share of the image's variance carried by its brightest 0.1 % of pixels (fireflies).
+    pub firefly_share: f64,
 }
 
 /// Renders `scene` with `kind` for about `budget` seconds.
@@ -60,7 +62,14 @@ pub fn compare(
     reference: Option<&Path>,
 ) -> Result<Vec<CompareEntry>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let (reference_img, _) = load_or_compute(scene, dir, reference)?;
+    // A long-render reference (multiple scattering) gets about four budgets' worth of samples.
+    let long_spp = {
+        let mut probe = Film::new(scene.file.camera.width, scene.file.camera.height);
+        let start = Instant::now();
+        render_samples(scene, &mut probe, 0, 1, None);
+        ((4.0 * budget / start.elapsed().as_secs_f64().max(1e-6)) as u32).clamp(16, 1 << 16)
+    };
+    let (reference_img, _) = load_or_compute(scene, dir, reference, long_spp)?;
     let (w, h) = (scene.file.camera.width, scene.file.camera.height);
     let exposure = auto_exposure(&reference_img) * 2f64.powf(scene.file.render.exposure_ev);
     let mut panels = vec![("reference".to_string(), to_srgb8(&reference_img, exposure))];
@@ -79,12 +88,14 @@ pub fn compare(
             format!("{} — {spp} spp, {seconds:.1} s, MAE {mae:.3e}", kind.name()),
             to_srgb8(&film.rgb(), exposure),
         ));
+        let firefly_share = super::firefly_share(&film);
         entries.push(CompareEntry {
             technique: kind.name().into(),
             spp,
             seconds,
             mae,
             rmse,
+            firefly_share,
         });
     }
     write_text(

@@ -43,6 +43,8 @@ pub struct TechniqueSummary {
     pub time_to_error_speedup: f64,
     pub cost_per_sample_ratio: f64,
     pub efficiency_ratio: f64,
+    /// Share of the image's variance carried by its brightest 0.1 % of pixels (fireflies).
+    pub firefly_share: f64,
 }
 
 /// The whole study.
@@ -100,11 +102,12 @@ pub fn converge(
 ) -> Result<ConvergenceSummary, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let t0 = Instant::now();
-    let (reference_img, computed) = load_or_compute(scene, dir, reference)?;
+    let (reference_img, computed) = load_or_compute(scene, dir, reference, 8 * max_spp)?;
     let reference_seconds = if computed { t0.elapsed().as_secs_f64() } else { 0.0 };
     let (w, h) = (scene.file.camera.width, scene.file.camera.height);
 
     let mut records: Vec<PassRecord> = Vec::new();
+    let mut fireflies = Vec::new();
     for &kind in samplers {
         let mut s = scene.clone();
         s.sampler = kind;
@@ -125,6 +128,7 @@ pub fn converge(
                 rmse,
             });
         }
+        fireflies.push(super::firefly_share(&film));
     }
 
     // Summaries relative to the baseline (nds if present, else the first technique).
@@ -148,7 +152,8 @@ pub fn converge(
     let eff = |r: &PassRecord| 1.0 / (r.mae * r.mae * r.seconds);
     let techniques = samplers
         .iter()
-        .map(|&k| {
+        .enumerate()
+        .map(|(i, &k)| {
             let passes = of(k);
             let last = passes.last().expect("passes").clone();
             let (tte, extrapolated) = if k == baseline {
@@ -167,6 +172,7 @@ pub fn converge(
                 time_to_error_speedup: base_tte / tte,
                 cost_per_sample_ratio: (last.seconds / last.spp as f64) / (base_last.seconds / base_last.spp as f64),
                 efficiency_ratio: eff(&last) / eff(&base_last),
+                firefly_share: fireflies[i],
             }
         })
         .collect();

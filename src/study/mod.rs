@@ -24,6 +24,22 @@ pub fn image_errors(film: &Film, reference: &[[f64; 3]]) -> (f64, f64) {
     (abs / n, (sq / n).sqrt())
 }
 
+/// The share of the image's variance (sum over pixels of the variance of the pixel mean,
+/// averaged over channels) carried by its brightest 0.1 % of pixels (at least one): near 0.001
+/// for even noise, near 1 when a few fireflies dominate.
+pub fn firefly_share(film: &Film) -> f64 {
+    let var = |p: &crate::film::PixelStats| p.stderr().iter().map(|s| s * s).sum::<f64>() / 3.0;
+    let total: f64 = film.pixels.iter().map(var).sum();
+    if total <= 0.0 {
+        return 0.0;
+    }
+    let mut order: Vec<usize> = (0..film.pixels.len()).collect();
+    let lum = |i: usize| crate::film::tonemap::luminance(film.pixels[i].mean);
+    order.sort_by(|&a, &b| lum(b).total_cmp(&lum(a)));
+    let n = film.pixels.len().div_ceil(1000);
+    order[..n].iter().map(|&i| var(&film.pixels[i])).sum::<f64>() / total
+}
+
 /// Parses a comma-separated sampler list.
 pub fn parse_samplers(list: &str) -> Result<Vec<crate::distance::DistanceSamplerKind>, String> {
     let v: Vec<_> = list
@@ -36,4 +52,29 @@ pub fn parse_samplers(list: &str) -> Result<Vec<crate::distance::DistanceSampler
         return Err("--samplers: name at least one sampler (free-flight, nds, shadow-aware)".into());
     }
     Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::film::PixelStats;
+
+    #[test]
+    fn firefly_share_sees_a_dominant_pixel() {
+        let mut film = Film::new(100, 20);
+        for (i, p) in film.pixels.iter_mut().enumerate() {
+            for k in 0..4 {
+                let v = 1.0 + 0.1 * ((i + k) % 3) as f64;
+                p.add([v, v, v]);
+            }
+        }
+        let even = firefly_share(&film);
+        assert!(even < 0.01, "{even}");
+        // One pixel with a huge sample: bright and noisy.
+        film.pixels[7] = PixelStats::default();
+        for v in [1.0, 1.0, 1.0, 1000.0] {
+            film.pixels[7].add([v, v, v]);
+        }
+        assert!(firefly_share(&film) > 0.99);
+    }
 }

@@ -89,6 +89,15 @@ fn spectrum_to_rgb(scene: &Scene, nodes: &[f64], g: &[f64]) -> [f64; 3] {
     xyz_to_linear_srgb(xyz.map(|v| v / cie_y_integral()))
 }
 
+/// A long shadow-aware render with a seed independent of the studied renders'.
+pub fn long_render(scene: &Scene, spp: u32) -> Vec<[f64; 3]> {
+    let mut s = scene.clone();
+    s.sampler = crate::distance::DistanceSamplerKind::ShadowAware;
+    s.file.render.seed = scene.file.render.seed.wrapping_add(0x5eed_0f_4ef);
+    s.file.render.spp = spp.max(1);
+    crate::render::render(&s, None).rgb()
+}
+
 /// A key for the physical content of a scene (everything but the sampler, spp, seed and
 /// exposure), stored with the cached reference.
 pub fn reference_key(scene: &Scene) -> String {
@@ -103,7 +112,16 @@ pub fn reference_key(scene: &Scene) -> String {
 
 /// Loads the reference from `explicit` (any EXR of the right size with R, G, B), or from
 /// `dir/reference.exr` if its key matches, or computes and caches it there.
-pub fn load_or_compute(scene: &Scene, dir: &Path, explicit: Option<&Path>) -> Result<(Vec<[f64; 3]>, bool), String> {
+///
+/// Multiple-scattering scenes have no quadrature reference: theirs is a long render
+/// (`long_render_spp` samples per pixel with `shadow-aware` NEE and an independent seed), whose
+/// own noise sets a floor under the errors measured against it.
+pub fn load_or_compute(
+    scene: &Scene,
+    dir: &Path,
+    explicit: Option<&Path>,
+    long_render_spp: u32,
+) -> Result<(Vec<[f64; 3]>, bool), String> {
     let (w, h) = (scene.file.camera.width, scene.file.camera.height);
     let read = |p: &Path| -> Result<Vec<[f64; 3]>, String> {
         let ch = read_exr_channels(p, &["R", "G", "B"])?;
@@ -122,7 +140,11 @@ pub fn load_or_compute(scene: &Scene, dir: &Path, explicit: Option<&Path>) -> Re
         return Ok((read(p)?, false));
     }
     let cached = dir.join("reference.exr");
-    let key = reference_key(scene);
+    let multiple = scene.file.render.integrator == crate::scene::IntegratorKind::Multiple;
+    let mut key = reference_key(scene);
+    if multiple {
+        key.push_str(&format!("\n# long render, {long_render_spp} spp"));
+    }
     if cached.exists()
         && let Ok(meta) = read_exr_metadata(&cached)
         && meta.iter().any(|(k, v)| k == "dusk.reference_key" && *v == key)
@@ -130,7 +152,11 @@ pub fn load_or_compute(scene: &Scene, dir: &Path, explicit: Option<&Path>) -> Re
     {
         return Ok((img, false));
     }
-    let img = reference_image(scene);
+    let img = if multiple {
+        long_render(scene, long_render_spp)
+    } else {
+        reference_image(scene)
+    };
     let mut film = Film::new(w, h);
     for (p, v) in film.pixels.iter_mut().zip(&img) {
         *p = PixelStats {
