@@ -93,7 +93,7 @@ fn spectrum_to_rgb(scene: &Scene, nodes: &[f64], g: &[f64]) -> [f64; 3] {
 pub fn long_render(scene: &Scene, spp: u32) -> Vec<[f64; 3]> {
     let mut s = scene.clone();
     s.sampler = crate::distance::DistanceSamplerKind::ShadowAware;
-    s.file.render.seed = scene.file.render.seed.wrapping_add(0x5eed_0f_4ef);
+    s.file.render.seed = scene.file.render.seed.wrapping_add(0x0005_eed0_f4ef);
     s.file.render.spp = spp.max(1);
     crate::render::render(&s, None).rgb()
 }
