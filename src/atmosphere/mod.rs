@@ -277,7 +277,8 @@ impl Atmosphere {
             }
         }
         let mut col = *full;
-        for _ in 0..100 {
+        let mut last_f = f64::INFINITY;
+        for _ in 0..200 {
             col = self.columns_r_mu(r0, mu0, s);
             let f = weighted(&col) - tau;
             if f.abs() <= 1e-10 * tau {
@@ -289,19 +290,25 @@ impl Atmosphere {
                 hi = s;
             }
             if hi - lo <= 2.0 * f64::EPSILON * hi {
-                break;
+                return Some((s, col));
             }
             let (d, dd) = sigma(s);
             let newton = f / d;
             let denom = 1.0 - 0.5 * newton * dd / d;
             let step = if denom > 0.5 { newton / denom } else { newton };
             let next = s - step;
-            s = if d > 0.0 && next > lo && next < hi {
+            // Bisect when the step leaves the bracket or when the last step did not at least
+            // halve |f| (Newton crawls where the extinction varies by orders of magnitude
+            // between the iterate and the root, e.g. across layers).
+            let crawling = f.abs() > 0.5 * last_f;
+            last_f = f.abs();
+            s = if d > 0.0 && next > lo && next < hi && !crawling {
                 next
             } else {
                 0.5 * (lo + hi)
             };
         }
+        col = self.columns_r_mu(r0, mu0, s);
         Some((s, col))
     }
 

@@ -223,4 +223,43 @@ mod tests {
             }
         }
     }
+
+    /// Regression: inverting optical depth through the layer stack round-trips for every target
+    /// up to the segment's total (Newton once crawled between the aerosol layer and the ozone,
+    /// returning a distance far beyond the root).
+    #[test]
+    fn layer_stack_inversion_round_trips() {
+        use crate::atmosphere::MAX_CONSTITUENTS;
+        use crate::spectral::SampledWavelengths;
+        let s = Scene::from_str("full.toml", "[atmosphere]\npreset = \"full\"\n", &[]).unwrap();
+        let atm = &s.atmosphere;
+        for lambda in [400.0, 550.0, 700.0] {
+            let k = atm.coefficients(&SampledWavelengths::monochromatic(lambda));
+            let w: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|c| k.sigma_t[c][0]);
+            for (alt, el) in [
+                (1.0, 5.0),
+                (1.0, 0.5),
+                (1.0, 45.0),
+                (10_000.0, -2.0),
+                (400_000.0, -19.0),
+                (1.0, 90.0),
+            ] {
+                let ray = crate::math::Ray::new(
+                    crate::math::DVec3::new(0.0, 0.0, atm.planet_radius + alt),
+                    crate::light::star::direction_from_elevation_azimuth(el, 0.0),
+                );
+                let iv = atm.interval(&ray).unwrap();
+                let total = atm.optical_depth(&ray, iv.t0, iv.t1, &k)[0];
+                for i in 1..100 {
+                    let target = total * i as f64 / 100.0;
+                    let t = atm.invert(&ray, iv.t0, iv.t1, target, &w).unwrap();
+                    let back = atm.optical_depth(&ray, iv.t0, t, &k)[0];
+                    assert!(
+                        (back - target).abs() <= 1e-9 * target,
+                        "λ {lambda}, ({alt}, {el}): τ(t(τ)) = {back} for {target}"
+                    );
+                }
+            }
+        }
+    }
 }
