@@ -112,19 +112,14 @@ pub struct ProbeArgs {
     pub json: bool,
 }
 
+/// Options shared by the study commands.
 #[derive(Args, Debug)]
-pub struct ConvergeArgs {
+pub struct StudyArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
     /// Comma-separated samplers, e.g. nds,shadow-aware,free-flight.
     #[arg(long, default_value = "nds,shadow-aware")]
     pub samplers: String,
-    /// Largest samples per pixel (passes double up to it).
-    #[arg(long, default_value_t = 64)]
-    pub max_spp: u32,
-    /// Output directory (created if missing).
-    #[arg(long, default_value = "converge")]
-    pub out: PathBuf,
     /// Reference image (EXR with R, G, B) instead of the computed, cached one.
     #[arg(long)]
     pub reference: Option<PathBuf>,
@@ -137,25 +132,25 @@ pub struct ConvergeArgs {
 }
 
 #[derive(Args, Debug)]
+pub struct ConvergeArgs {
+    #[command(flatten)]
+    pub study: StudyArgs,
+    /// Largest samples per pixel (passes double up to it).
+    #[arg(long, default_value_t = 64)]
+    pub max_spp: u32,
+    /// Output directory (created if missing).
+    #[arg(long, default_value = "converge")]
+    pub out: PathBuf,
+}
+
+#[derive(Args, Debug)]
 pub struct CompareArgs {
     #[command(flatten)]
-    pub scene: SceneArgs,
-    /// Comma-separated samplers, e.g. nds,shadow-aware.
-    #[arg(long, default_value = "nds,shadow-aware")]
-    pub samplers: String,
+    pub study: StudyArgs,
     /// Render-time budget per technique (seconds).
     #[arg(long, default_value_t = 10.0)]
     pub seconds: f64,
     /// Output directory (created if missing).
     #[arg(long, default_value = "compare")]
     pub out: PathBuf,
-    /// Reference image (EXR with R, G, B) instead of the computed, cached one.
-    #[arg(long)]
-    pub reference: Option<PathBuf>,
-    /// Image width (overrides camera.width).
-    #[arg(long)]
-    pub width: Option<u32>,
-    /// Image height (overrides camera.height).
-    #[arg(long)]
-    pub height: Option<u32>,
 }

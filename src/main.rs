@@ -2,7 +2,7 @@
 //! Bad input (flags, scene keys, values) exits with status 2 and one clear message.
 
 use clap::Parser;
-use dusk::cli::{Cli, Command, CompareArgs, ConvergeArgs, ProbeArgs, SceneArgs};
+use dusk::cli::{Cli, Command, CompareArgs, ConvergeArgs, ProbeArgs, SceneArgs, StudyArgs};
 use dusk::scene::Scene;
 use std::process::ExitCode;
 
@@ -69,24 +69,25 @@ fn run_probe(a: ProbeArgs) -> Result<(), dusk::CliError> {
     Ok(())
 }
 
-fn sized(args: &SceneArgs, width: Option<u32>, height: Option<u32>) -> Result<Scene, dusk::CliError> {
-    let mut a = args.clone();
-    if let Some(w) = width {
+/// The study's scene at its requested size, and its samplers.
+fn study_setup(s: &StudyArgs) -> Result<(Scene, Vec<dusk::distance::DistanceSamplerKind>), dusk::CliError> {
+    let samplers = dusk::study::parse_samplers(&s.samplers).map_err(dusk::CliError::input)?;
+    let mut a = s.scene.clone();
+    if let Some(w) = s.width {
         a.set.push(format!("camera.width={w}"));
     }
-    if let Some(h) = height {
+    if let Some(h) = s.height {
         a.set.push(format!("camera.height={h}"));
     }
-    load(&a)
+    Ok((load(&a)?, samplers))
 }
 
 fn run_converge(a: ConvergeArgs) -> Result<(), dusk::CliError> {
-    let samplers = dusk::study::parse_samplers(&a.samplers).map_err(dusk::CliError::input)?;
     if a.max_spp == 0 {
         return Err(dusk::CliError::input("--max-spp 0: must be at least 1".to_string()));
     }
-    let scene = sized(&a.scene, a.width, a.height)?;
-    let s = dusk::study::converge::converge(&scene, &samplers, a.max_spp, &a.out, a.reference.as_deref())
+    let (scene, samplers) = study_setup(&a.study)?;
+    let s = dusk::study::converge::converge(&scene, &samplers, a.max_spp, &a.out, a.study.reference.as_deref())
         .map_err(dusk::CliError::failure)?;
     println!(
         "convergence study of {} ({}x{}), baseline {}, target MAE {:.4e}",
@@ -118,15 +119,14 @@ fn run_converge(a: ConvergeArgs) -> Result<(), dusk::CliError> {
 }
 
 fn run_compare(a: CompareArgs) -> Result<(), dusk::CliError> {
-    let samplers = dusk::study::parse_samplers(&a.samplers).map_err(dusk::CliError::input)?;
     if a.seconds.is_nan() || a.seconds <= 0.0 {
         return Err(dusk::CliError::input(format!(
             "--seconds {}: must be positive",
             a.seconds
         )));
     }
-    let scene = sized(&a.scene, a.width, a.height)?;
-    let entries = dusk::study::compare::compare(&scene, &samplers, a.seconds, &a.out, a.reference.as_deref())
+    let (scene, samplers) = study_setup(&a.study)?;
+    let entries = dusk::study::compare::compare(&scene, &samplers, a.seconds, &a.out, a.study.reference.as_deref())
         .map_err(dusk::CliError::failure)?;
     for e in &entries {
         println!(

@@ -127,29 +127,7 @@ impl DensityProfile {
     /// layers do not count their shared boundary twice.
     #[inline]
     pub fn density(&self, h: f64) -> f64 {
-        let (lo, hi) = self.altitude_range();
-        if h < lo || h >= hi {
-            return 0.0;
-        }
-        match *self {
-            DensityProfile::Exponential {
-                scale_height_m,
-                reference_altitude_m,
-                ..
-            } => (-(h - reference_altitude_m) / scale_height_m).exp(),
-            DensityProfile::Constant { .. } => 1.0,
-            DensityProfile::Tent {
-                bottom_altitude_m: b,
-                peak_altitude_m: p,
-                top_altitude_m: t,
-            } => {
-                if h <= p {
-                    (h - b) / (p - b)
-                } else {
-                    (t - h) / (t - p)
-                }
-            }
-        }
+        self.density_and_slope(h).0
     }
 
     /// Relative density at altitude `h` and its derivative `dρ/dh` (m⁻¹).

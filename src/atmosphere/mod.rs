@@ -276,10 +276,9 @@ impl Atmosphere {
                 s = guess;
             }
         }
-        let mut col = *full;
         let mut last_f = f64::INFINITY;
         for _ in 0..200 {
-            col = self.columns_r_mu(r0, mu0, s);
+            let col = self.columns_r_mu(r0, mu0, s);
             let f = weighted(&col) - tau;
             if f.abs() <= 1e-10 * tau {
                 return Some((s, col));
@@ -308,7 +307,7 @@ impl Atmosphere {
                 0.5 * (lo + hi)
             };
         }
-        col = self.columns_r_mu(r0, mu0, s);
+        let col = self.columns_r_mu(r0, mu0, s);
         Some((s, col))
     }
 
