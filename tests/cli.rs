@@ -33,6 +33,8 @@ fn render_writes_exr_and_png_with_metadata() {
     args.extend(TINY);
     let o = dusk(&args);
     assert!(o.status.success(), "{}", stderr(&o));
+    // stderr is not a terminal here: the progress bar stays hidden.
+    assert!(o.stderr.is_empty(), "unexpected stderr: {}", stderr(&o));
     let summary = String::from_utf8_lossy(&o.stdout);
     assert!(summary.contains("4 spp") && summary.contains("samples/s"), "{summary}");
     let mut files = files_in(dir.path());
@@ -174,4 +176,30 @@ fn probe_prints_json_for_the_default_scene_and_a_file() {
     let o = dusk(&["probe", "--json", "--samples", "10", "--sampler", "nds"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["sampler"], "nds");
+}
+
+#[test]
+fn multiple_scattering_exr_has_per_order_layers() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ms");
+    let o = dusk(&[
+        "render",
+        "scenes/fig9.toml",
+        "--width",
+        "12",
+        "--height",
+        "6",
+        "--spp",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let ch = read_exr_channels(&dir.path().join("ms.exr"), &["G", "single.G", "multiple.G"]).unwrap();
+    for (i, ((t, s), m)) in ch[0].iter().zip(&ch[1]).zip(&ch[2]).enumerate() {
+        assert!((t - s - m).abs() <= 1e-5 * t.abs() + 1e-12, "pixel {i}");
+    }
+    assert!(ch[2].iter().any(|&v| v > 0.0), "no multiply scattered light at all");
+    let meta = read_exr_metadata(&dir.path().join("ms.exr")).unwrap();
+    assert!(meta.iter().any(|(k, v)| k == "dusk.integrator" && v == "multiple"));
 }
