@@ -182,7 +182,8 @@ impl PreparedDistance {
         let weights: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|c| k.sigma_t[c][0]);
         let (r0, mu0) = ray.origin_radius_mu();
         let (ra, mua) = crate::atmosphere::density::radius_mu(r0, mu0, a);
-        let (s, col) = atm.invert_with_columns(ra, mua, b - a, tau_local.min(self.tau_across[i][0]), &weights)?;
+        let target = tau_local.min(self.tau_across[i][0]);
+        let (s, col) = atm.invert_in_segment(ra, mua, b - a, &self.col_across[i], target, &weights)?;
         let t = a + s;
         let tau = self.tau_before[i] + Atmosphere::tau_from_columns(&col, k);
         let (r, _) = crate::atmosphere::density::radius_mu(r0, mu0, t);
