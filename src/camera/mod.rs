@@ -6,7 +6,6 @@
 use crate::light::star::direction_from_elevation_azimuth;
 use crate::math::{DVec3, Ray};
 use crate::scene::{CameraKind, Scene};
-use std::f64::consts::PI;
 
 /// A camera generating primary rays for pixel positions.
 #[derive(Clone, Copy, Debug)]
@@ -89,9 +88,6 @@ impl Camera {
         )
     }
 }
-
-/// Solid angle (sr) of the fisheye disk's hemisphere, for normalisation checks.
-pub const HEMISPHERE_SR: f64 = 2.0 * PI;
 
 #[cfg(test)]
 mod tests {

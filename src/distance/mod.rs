@@ -219,11 +219,6 @@ impl PreparedDistance {
             }
         })
     }
-
-    /// The pdf normaliser per wavelength (see the struct docs).
-    pub fn norm(&self) -> SampledSpectrum {
-        self.norm
-    }
 }
 
 #[cfg(test)]

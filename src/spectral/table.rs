@@ -56,11 +56,6 @@ impl Table {
         let f = (x - self.x[i]) / (self.x[i + 1] - self.x[i]);
         self.y[i] + f * (self.y[i + 1] - self.y[i])
     }
-
-    /// The abscissae.
-    pub fn xs(&self) -> &[f64] {
-        &self.x
-    }
 }
 
 /// Parses the numeric columns of a data CSV (comments and the header skipped).
