@@ -318,3 +318,44 @@ fn fully_shadowed_rays_cost_nothing_and_return_zero() {
     assert_eq!(reference_single(&s, &ray, 550.0, DiskRule::default()), 0.0);
     let _ = DistanceSamplerKind::ALL;
 }
+
+mod random_geometry {
+    use super::super::multiple::multiple_scattering;
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// No NaN or infinity, and no negative radiance, from either integrator with any
+        /// sampler, for random cameras (1 m to 3000 km), directions and star elevations, in the
+        /// simple and the full atmosphere.
+        #[test]
+        fn estimates_are_finite_and_nonnegative(
+            alt in 1.0f64..3.0e6, el in -90.0f64..90.0, az in 0.0f64..360.0,
+            star in -90.0f64..90.0, kind in 0usize..3, full in proptest::bool::ANY, seed in 0u64..1000,
+        ) {
+            let sampler = crate::distance::DistanceSamplerKind::ALL[kind].name();
+            let mut o = vec![
+                format!("camera.altitude_m={alt}"),
+                format!("star.elevation_deg={star}"),
+                format!("render.sampler={sampler}"),
+                "render.max_depth=8".to_string(),
+            ];
+            if full {
+                o.push("atmosphere.preset=full".into());
+                o.push("atmosphere.top_altitude_m=2000000".into());
+            }
+            let s = Scene::load(None, &o).unwrap();
+            let ray = line_ray(&s, el, az);
+            for i in 0..8 {
+                let mut st = Stream::new(seed, i, 7);
+                let ps = PathSpectra::new(&s, SampledWavelengths::sample_visible(st.uniform()));
+                let a = single_scattering(&s, &ray, &ps, &mut st);
+                let b = multiple_scattering(&s, &ray, &ps, &mut st);
+                for v in [a, b.total, b.single] {
+                    prop_assert!(v.is_finite() && v.0.iter().all(|&x| x >= 0.0), "{v:?}");
+                }
+            }
+        }
+    }
+}
