@@ -130,3 +130,35 @@ fn plane_parallel_slab_matches_disort() {
     }
     assert_eq!(n, 10);
 }
+
+/// The Hulburt effect in the Fig. 8 scene: at dusk ozone's Chappuis band darkens the zenith at
+/// 600 nm but not at 450 nm, which keeps the twilight zenith blue; without ozone it turns grey.
+#[test]
+fn ozone_keeps_the_twilight_zenith_blue() {
+    let path = std::path::Path::new("scenes/fig8.toml");
+    let ratio = |du: f64| {
+        let s = Scene::load(
+            Some(path),
+            &[format!("atmosphere.ozone_du={du}"), "render.seed=3".into()],
+        )
+        .unwrap();
+        let b = probe(&s, 85.0, 90.0, 450.0, 20_000);
+        let r = probe(&s, 85.0, 90.0, 600.0, 20_000);
+        (b.radiance / r.radiance, b.stderr / b.radiance + r.stderr / r.radiance)
+    };
+    let (with, e1) = ratio(300.0);
+    let (without, e2) = ratio(0.0);
+    assert!(
+        with > 2.0 * without,
+        "450/600 nm zenith ratio: {with:.2} (± {e1:.2} rel) with ozone, {without:.2} (± {e2:.2} rel) without"
+    );
+    // And the band towards the star near the horizon is warm: red above blue.
+    let s = Scene::load(Some(path), &["render.seed=4".into()]).unwrap();
+    let (b, r) = (probe(&s, 2.0, 0.0, 450.0, 20_000), probe(&s, 2.0, 0.0, 650.0, 20_000));
+    assert!(
+        r.radiance > 1.3 * b.radiance,
+        "horizon towards the star: 650 nm {:.3e}, 450 nm {:.3e}",
+        r.radiance,
+        b.radiance
+    );
+}
