@@ -22,6 +22,8 @@ pub enum Command {
     Converge(ConvergeArgs),
     /// Equal-time renders of the same scene with several samplers, side by side.
     Compare(CompareArgs),
+    /// Re-expose an EXR written by dusk (or any RGB EXR) as a tone-mapped PNG.
+    Tonemap(TonemapArgs),
 }
 
 fn parse_sampler(s: &str) -> Result<DistanceSamplerKind, String> {
@@ -153,4 +155,16 @@ pub struct CompareArgs {
     /// Output directory (created if missing).
     #[arg(long, default_value = "compare")]
     pub out: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct TonemapArgs {
+    /// The EXR to read (its R, G, B channels).
+    pub input: PathBuf,
+    /// Exposure in EV relative to the automatic exposure.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure_ev: f64,
+    /// Output PNG (default: the input with the extension .png).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }

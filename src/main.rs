@@ -2,7 +2,7 @@
 //! Bad input (flags, scene keys, values) exits with status 2 and one clear message.
 
 use clap::Parser;
-use dusk::cli::{Cli, Command, CompareArgs, ConvergeArgs, ProbeArgs, SceneArgs, StudyArgs};
+use dusk::cli::{Cli, Command, CompareArgs, ConvergeArgs, ProbeArgs, SceneArgs, StudyArgs, TonemapArgs};
 use dusk::scene::Scene;
 use std::process::ExitCode;
 
@@ -13,6 +13,7 @@ fn main() -> ExitCode {
         Command::Render(a) => dusk::render::run_cli(a),
         Command::Converge(a) => run_converge(a),
         Command::Compare(a) => run_compare(a),
+        Command::Tonemap(a) => run_tonemap(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -137,6 +138,26 @@ fn run_compare(a: CompareArgs) -> Result<(), dusk::CliError> {
     println!(
         "wrote {}/compare.png, compare.json and one EXR per technique",
         a.out.display()
+    );
+    Ok(())
+}
+
+fn run_tonemap(a: TonemapArgs) -> Result<(), dusk::CliError> {
+    if !a.exposure_ev.is_finite() {
+        return Err(dusk::CliError::input(format!(
+            "--exposure-ev {}: must be a finite number",
+            a.exposure_ev
+        )));
+    }
+    let (w, h, rgb) = dusk::film::exr_io::read_exr_rgb(&a.input).map_err(dusk::CliError::input)?;
+    let out = a.out.clone().unwrap_or_else(|| a.input.with_extension("png"));
+    let exposure = dusk::film::tonemap::auto_exposure(&rgb) * 2f64.powf(a.exposure_ev);
+    dusk::film::png_io::write_png(&out, w, h, &dusk::film::tonemap::to_srgb8(&rgb, exposure))
+        .map_err(dusk::CliError::failure)?;
+    println!(
+        "wrote {} ({w}x{h}, exposure {:+} EV from automatic)",
+        out.display(),
+        a.exposure_ev
     );
     Ok(())
 }

@@ -203,3 +203,54 @@ fn multiple_scattering_exr_has_per_order_layers() {
     let meta = read_exr_metadata(&dir.path().join("ms.exr")).unwrap();
     assert!(meta.iter().any(|(k, v)| k == "dusk.integrator" && v == "multiple"));
 }
+
+#[test]
+fn tonemap_reexposes_an_exr() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sky");
+    let o = dusk(&[
+        "render",
+        "--width",
+        "16",
+        "--height",
+        "8",
+        "--spp",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let exr = dir.path().join("sky.exr");
+    let dark = dir.path().join("dark.png");
+    let o = dusk(&[
+        "tonemap",
+        exr.to_str().unwrap(),
+        "--exposure-ev",
+        "-3",
+        "--out",
+        dark.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let decode = |p: &Path| {
+        let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(p).unwrap()));
+        let mut r = dec.read_info().unwrap();
+        let mut buf = vec![0; r.output_buffer_size().unwrap()];
+        let info = r.next_frame(&mut buf).unwrap();
+        (
+            (info.width, info.height),
+            buf[..info.buffer_size()].iter().map(|&v| v as u64).sum::<u64>(),
+        )
+    };
+    let (size, dark_sum) = decode(&dark);
+    let (size0, base_sum) = decode(&dir.path().join("sky.png"));
+    assert_eq!(size, (16, 8));
+    assert_eq!(size, size0);
+    assert!(dark_sum < base_sum, "−3 EV is darker: {dark_sum} vs {base_sum}");
+    // A file that is not an EXR: exit 2 with the file named, nothing written.
+    let bogus = dir.path().join("bogus.exr");
+    std::fs::write(&bogus, "not an image").unwrap();
+    let o = dusk(&["tonemap", bogus.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("bogus.exr"));
+    assert!(!dir.path().join("bogus.png").exists());
+}

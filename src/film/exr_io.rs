@@ -87,6 +87,22 @@ pub fn read_exr_channels(path: &Path, names: &[&str]) -> std::result::Result<Vec
         .collect()
 }
 
+/// Reads an EXR's size and its `R, G, B` channels as linear pixels (row-major).
+pub fn read_exr_rgb(path: &Path) -> std::result::Result<(u32, u32, Vec<[f64; 3]>), String> {
+    let image = read_all_flat_layers_from_file(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let layer = image
+        .layer_data
+        .first()
+        .ok_or_else(|| format!("{}: no image layer", path.display()))?;
+    let (w, h) = (layer.size.width(), layer.size.height());
+    let ch = read_exr_channels(path, &["R", "G", "B"])
+        .map_err(|e| format!("{}: {e} (dusk reads the R, G and B channels)", path.display()))?;
+    let rgb = (0..w * h)
+        .map(|i| [ch[0][i] as f64, ch[1][i] as f64, ch[2][i] as f64])
+        .collect();
+    Ok((w as u32, h as u32, rgb))
+}
+
 /// Reads the `dusk.<key>` text attributes of an EXR file.
 pub fn read_exr_metadata(path: &Path) -> std::result::Result<Vec<(String, String)>, String> {
     let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| e.to_string())?;
