@@ -198,5 +198,16 @@ pub fn run_cli(a: RenderArgs) -> Result<(), CliError> {
         exr.display(),
         png.display()
     );
+    if let Some(single) = &film.single {
+        use crate::film::tonemap::luminance;
+        let total: f64 = film.pixels.iter().map(|p| luminance(p.mean)).sum();
+        let once: f64 = single.iter().map(|p| luminance(p.mean)).sum();
+        if total > 0.0 {
+            println!(
+                "light scattered more than once: {:.1} % of the image's luminance (EXR layers single.*, multiple.*)",
+                100.0 * (1.0 - once / total)
+            );
+        }
+    }
     Ok(())
 }
