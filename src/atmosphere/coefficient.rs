@@ -85,8 +85,25 @@ impl SpectralCoefficient {
     }
 }
 
-/// Rayleigh scattering cross-section of air (m²), Bucholtz (1995) fit.
+/// Rayleigh scattering cross-section of air (m²), Bucholtz (1995) fit. Inside 350–850 nm it is
+/// read from a 0.05 nm table of the fit (linear interpolation, relative error below 1e-7),
+/// which saves a `powf` per wavelength on the hot path.
 pub fn rayleigh_cross_section(lambda_nm: f64) -> f64 {
+    static T: std::sync::OnceLock<crate::spectral::table::Table> = std::sync::OnceLock::new();
+    if (350.0..=850.0).contains(&lambda_nm) {
+        return T
+            .get_or_init(|| {
+                let x: Vec<f64> = (0..=10_000).map(|i| 350.0 + 0.05 * i as f64).collect();
+                let y = x.iter().map(|&l| bucholtz(l)).collect();
+                crate::spectral::table::Table::new(x, y)
+            })
+            .eval(lambda_nm);
+    }
+    bucholtz(lambda_nm)
+}
+
+/// The Bucholtz (1995) fit itself.
+fn bucholtz(lambda_nm: f64) -> f64 {
     let l = lambda_nm * 1e-3;
     let (a, b, c, d) = if l < 0.5 {
         (3.01577e-32, 3.55212, 1.35579, 0.11563)
@@ -108,6 +125,14 @@ mod tests {
         for (l, want) in [(440.0, 28.7e-6), (550.0, 11.5e-6), (680.0, 4.85e-6)] {
             let got = air.eval(l);
             assert!((got / want - 1.0).abs() < 0.01, "β({l}) = {got:e}, Bucholtz {want:e}");
+        }
+    }
+
+    #[test]
+    fn tabulated_cross_section_matches_the_fit() {
+        for i in 0..5000 {
+            let l = 350.0 + 0.0997 * i as f64;
+            assert!((rayleigh_cross_section(l) / bucholtz(l) - 1.0).abs() < 1e-7, "{l}");
         }
     }
 

@@ -58,10 +58,15 @@ impl SampledWavelengths {
     pub fn sample_visible(u: f64) -> Self {
         let mut lambda = [0.0; N_LAMBDA];
         let mut pdf = [0.0; N_LAMBDA];
+        // With t = tanh(A(λ − 538)) drawn uniformly in [t0, t1], λ = 538 + atanh(t)/A and the
+        // density is A(1 − t²)/(t1 − t0), since 1/cosh² = 1 − tanh²: no cosh, no second tanh.
+        let (t0, t1) = range_tanh();
+        let norm = A / (t1 - t0);
         for j in 0..N_LAMBDA {
             let uj = (u + j as f64 / N_LAMBDA as f64).fract();
-            lambda[j] = sample_visible(uj);
-            pdf[j] = visible_pdf(lambda[j]);
+            let t = t0 + uj * (t1 - t0);
+            lambda[j] = (CENTRE + t.atanh() / A).clamp(LAMBDA_MIN, LAMBDA_MAX);
+            pdf[j] = norm * (1.0 - t * t);
         }
         SampledWavelengths { lambda, pdf }
     }
