@@ -87,14 +87,24 @@ const CIE_CSV: &str = include_str!("../../data/cie1931_2deg_5nm.csv");
 const SOLAR_CSV: &str = include_str!("../../data/solar_astm_g173_etr.csv");
 const OZONE_CSV: &str = include_str!("../../data/ozone_xsec_serdyuchenko_233k_10nm.csv");
 
-/// CIE 1931 2° colour-matching functions x̄, ȳ, z̄ (5 nm table, linearly interpolated).
+/// CIE 1931 2° colour-matching functions x̄, ȳ, z̄ (5 nm table, linearly interpolated; the
+/// three columns share one interval lookup).
 pub fn cie_xyz(lambda_nm: f64) -> [f64; 3] {
-    static T: OnceLock<[Table; 3]> = OnceLock::new();
-    let t = T.get_or_init(|| [1, 2, 3].map(|c| column_table(CIE_CSV, c)));
+    static T: OnceLock<Vec<[f64; 4]>> = OnceLock::new();
+    let rows = T.get_or_init(|| parse_csv(CIE_CSV).iter().map(|r| [r[0], r[1], r[2], r[3]]).collect());
     if !(super::LAMBDA_MIN..=super::LAMBDA_MAX).contains(&lambda_nm) {
         return [0.0; 3];
     }
-    [t[0].eval(lambda_nm), t[1].eval(lambda_nm), t[2].eval(lambda_nm)]
+    // Rows are 5 nm apart from 360 nm (checked by `tables_hold_known_values`).
+    let x = (lambda_nm - rows[0][0]) / 5.0;
+    let i = (x as usize).min(rows.len() - 2);
+    let f = x - i as f64;
+    let (a, b) = (&rows[i], &rows[i + 1]);
+    [
+        a[1] + f * (b[1] - a[1]),
+        a[2] + f * (b[2] - a[2]),
+        a[3] + f * (b[3] - a[3]),
+    ]
 }
 
 /// ∫ ȳ(λ) dλ over 360–830 nm of the 5 nm table (trapezoid rule, which is exact for the
@@ -144,6 +154,15 @@ mod tests {
         // CIE ȳ(555) = 1.0 and x̄(600) = 1.0622 in the CVRL table.
         assert!((cie_xyz(555.0)[1] - 1.0).abs() < 1e-3);
         assert!((cie_xyz(600.0)[0] - 1.0622).abs() < 1e-4);
+        // The shared lookup equals per-column linear interpolation of the table.
+        let cols: Vec<Table> = [1, 2, 3].into_iter().map(|c| column_table(CIE_CSV, c)).collect();
+        for i in 0..=940 {
+            let l = 360.0 + 0.5 * i as f64;
+            let v = cie_xyz(l);
+            for c in 0..3 {
+                assert!((v[c] - cols[c].eval(l)).abs() < 1e-12, "{l}");
+            }
+        }
         // The CIE table's ∫ȳ is 106.857 (formulas.md §5).
         assert!((cie_y_integral() - 106.857).abs() < 0.01, "{}", cie_y_integral());
         // G173 ETR: 1.86 W m⁻² nm⁻¹ near 500 nm; Bruneton's bin mean at 550 is 1.8504.
