@@ -182,11 +182,9 @@ impl Atmosphere {
 
     /// [`Atmosphere::invert`] for a ray from radius `r0`, zenith cosine `mu0`, over `[0, len]`.
     ///
-    /// Safeguarded Newton iteration on `f(s) = τ(0, s) − τ*` with `f' = σ_t(s) > 0`
-    /// (formulas.md §2.3): the bracket `[lo, hi]` with `f(lo) < 0 ≤ f(hi)` is kept, and any
-    /// step leaving it is replaced by bisection. The first guess uses the local extinction,
-    /// exact for small `τ*`. Converges to `|f| ≤ 1e-10 τ*` (or the bracket reaching float
-    /// resolution), so `τ(0, s(τ*)) = τ*` to about 1e-10 relative.
+    /// The safeguarded Halley iteration of [`Atmosphere::invert_in_segment`]: converges to
+    /// `|f| ≤ 1e-10 τ*` (or the bracket reaching float resolution), so `τ(0, s(τ*)) = τ*` to
+    /// about 1e-10 relative.
     pub fn invert_r_mu(&self, r0: f64, mu0: f64, len: f64, tau: f64, weights: &[f64; MAX_CONSTITUENTS]) -> Option<f64> {
         self.invert_with_columns(r0, mu0, len, tau, weights).map(|(s, _)| s)
     }
