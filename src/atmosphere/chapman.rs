@@ -30,6 +30,7 @@
 
 use crate::math::float::safe_sqrt;
 use crate::math::quadrature::gauss_legendre_7;
+use crate::math::ray::radius_mu;
 use crate::math::special::erfcx;
 use std::f64::consts::PI;
 
@@ -104,12 +105,6 @@ fn chapman_difference(rx: f64, mux: f64, ry: f64, muy: f64, r_ref: f64, h: f64) 
         chapman_rescaled(rx, mux, r_ref, h) - chapman_rescaled(ry, muy, r_ref, h)
     };
     d.max(0.0)
-}
-
-#[inline]
-fn radius_mu(r0: f64, mu0: f64, t: f64) -> (f64, f64) {
-    let r = (r0 * r0 + t * (2.0 * r0 * mu0 + t)).max(0.0).sqrt();
-    (r, ((r0 * mu0 + t) / r).clamp(-1.0, 1.0))
 }
 
 /// Radius at distance `t` minus `r_ref`, without forming the difference of two large radii:

@@ -11,6 +11,7 @@
 
 use super::chapman::exponential_column;
 use crate::math::quadrature::gauss_legendre_7;
+use crate::math::ray::radius_mu;
 use crate::math::sphere::clip_to_shell;
 use serde::{Deserialize, Serialize};
 
@@ -230,15 +231,6 @@ impl DensityProfile {
         }
         total
     }
-}
-
-#[inline]
-pub(crate) fn radius_mu(r0: f64, mu0: f64, t: f64) -> (f64, f64) {
-    let r = (r0 * r0 + t * (2.0 * r0 * mu0 + t)).max(0.0).sqrt();
-    if r == 0.0 {
-        return (0.0, 1.0);
-    }
-    (r, ((r0 * mu0 + t) / r).clamp(-1.0, 1.0))
 }
 
 #[cfg(test)]

@@ -16,9 +16,9 @@ pub use coefficient::SpectralCoefficient;
 pub use density::DensityProfile;
 
 use crate::math::Ray;
+use crate::math::ray::radius_mu;
 use crate::phase::PhaseFunction;
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
-use density::radius_mu;
 
 /// Most constituents an atmosphere may have (fixed-size arrays keep the hot path allocation-free).
 pub const MAX_CONSTITUENTS: usize = 8;

@@ -181,12 +181,12 @@ impl PreparedDistance {
         let tau_local = -(-xi * o).ln_1p();
         let weights: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|c| k.sigma_t[c][0]);
         let (r0, mu0) = ray.origin_radius_mu();
-        let (ra, mua) = crate::atmosphere::density::radius_mu(r0, mu0, a);
+        let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, a);
         let target = tau_local.min(self.tau_across[i][0]);
         let (s, col) = atm.invert_in_segment(ra, mua, b - a, &self.col_across[i], target, &weights)?;
         let t = a + s;
         let tau = self.tau_before[i] + Atmosphere::tau_from_columns(&col, k);
-        let (r, _) = crate::atmosphere::density::radius_mu(r0, mu0, t);
+        let (r, _) = crate::math::ray::radius_mu(r0, mu0, t);
         let (_, sigma_t) = atm.sigma_at(r, k);
         let pdf = SampledSpectrum::from_fn(|j| {
             if self.norm[j] > 0.0 {
@@ -209,7 +209,7 @@ impl PreparedDistance {
         }
         let tau = atm.optical_depth(ray, self.l1, t, k);
         let (r0, mu0) = ray.origin_radius_mu();
-        let (r, _) = crate::atmosphere::density::radius_mu(r0, mu0, t);
+        let (r, _) = crate::math::ray::radius_mu(r0, mu0, t);
         let (_, sigma_t) = atm.sigma_at(r, k);
         SampledSpectrum::from_fn(|j| {
             if self.norm[j] > 0.0 {

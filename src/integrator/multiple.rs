@@ -113,7 +113,7 @@ pub fn multiple_scattering(scene: &Scene, camera_ray: &Ray, ps: &PathSpectra, st
         // The path's own collision: free flight with the hero's extinction.
         let tau_target = -(-u_ff).ln_1p();
         let (r0, mu0) = ray.origin_radius_mu();
-        let (ra, mua) = crate::atmosphere::density::radius_mu(r0, mu0, iv.t0);
+        let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, iv.t0);
         let full = atm.columns_r_mu(ra, mua, iv.t1 - iv.t0);
         let tau_full = Atmosphere::tau_from_columns(&full, &ps.k);
         match atm.invert_in_segment(ra, mua, iv.t1 - iv.t0, &full, tau_target, &weights_h) {

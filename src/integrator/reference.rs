@@ -86,7 +86,7 @@ pub fn reference_single_spectrum(scene: &Scene, ray: &Ray, lambdas: &[f64], rule
     let sigma_s = coef(&|c, l| c.scattering.map_or(0.0, |s| s.eval(l)));
     let sigma_t = coef(&|c, l| c.scattering.map_or(0.0, |s| s.eval(l)) + c.absorption.map_or(0.0, |a| a.eval(l)));
     let (r0, mu0) = ray.origin_radius_mu();
-    let (r1, mu1) = crate::atmosphere::density::radius_mu(r0, mu0, iv.t0);
+    let (r1, mu1) = crate::math::ray::radius_mu(r0, mu0, iv.t0);
     for (omega, weight) in disk_directions(scene, rule) {
         let mu = omega.dot(ray.dir);
         let phase: Vec<f64> = atm.constituents.iter().map(|c| c.phase.eval(mu)).collect();

@@ -26,19 +26,6 @@ impl Ray {
         self.origin + t * self.dir
     }
 
-    /// Radius (distance to the planet centre) and cosine of the zenith angle `mu = d·x/|x|`
-    /// at distance `t`, computed from the origin's radius and zenith cosine without forming
-    /// the point (so small steps near a large radius keep their precision).
-    #[inline]
-    pub fn radius_mu_at(&self, r0: f64, mu0: f64, t: f64) -> (f64, f64) {
-        let r2 = r0 * r0 + t * (2.0 * r0 * mu0 + t);
-        let r = r2.max(0.0).sqrt();
-        if r == 0.0 {
-            return (0.0, 1.0);
-        }
-        (r, ((r0 * mu0 + t) / r).clamp(-1.0, 1.0))
-    }
-
     /// Radius and zenith cosine at the origin.
     #[inline]
     pub fn origin_radius_mu(&self) -> (f64, f64) {
@@ -48,4 +35,17 @@ impl Ray {
         }
         (r, (self.origin.dot(self.dir) / r).clamp(-1.0, 1.0))
     }
+}
+
+/// Radius (distance to the planet centre) and zenith cosine `mu = d·x/|x|` at distance `t`
+/// along a ray whose origin has radius `r0` and zenith cosine `mu0`, computed without forming
+/// the point (so small steps near a large radius keep their precision). At the centre itself
+/// the zenith cosine is taken as 1.
+#[inline]
+pub fn radius_mu(r0: f64, mu0: f64, t: f64) -> (f64, f64) {
+    let r = (r0 * r0 + t * (2.0 * r0 * mu0 + t)).max(0.0).sqrt();
+    if r == 0.0 {
+        return (0.0, 1.0);
+    }
+    (r, ((r0 * mu0 + t) / r).clamp(-1.0, 1.0))
 }

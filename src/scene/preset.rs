@@ -209,7 +209,7 @@ mod tests {
             cuts.sort_by(f64::total_cmp);
             for j in 0..4 {
                 let f = |t: f64| {
-                    let (rr, _) = crate::atmosphere::density::radius_mu(r0, mu0, t);
+                    let (rr, _) = crate::math::ray::radius_mu(r0, mu0, t);
                     let d = atm.densities(rr);
                     (0..k.count).map(|c| k.sigma_t[c][j] * d[c]).sum::<f64>()
                 };
