@@ -122,7 +122,12 @@ impl Atmosphere {
     /// Scattering and extinction coefficients (m⁻¹) at radius `r`.
     #[inline]
     pub fn sigma_at(&self, r: f64, k: &Coefficients) -> (SampledSpectrum, SampledSpectrum) {
-        let d = self.densities(r);
+        Self::sigma_from_densities(&self.densities(r), k)
+    }
+
+    /// Scattering and extinction coefficients (m⁻¹) from relative densities already at hand.
+    #[inline]
+    pub fn sigma_from_densities(d: &Columns, k: &Coefficients) -> (SampledSpectrum, SampledSpectrum) {
         let mut s = SampledSpectrum::zero();
         let mut t = SampledSpectrum::zero();
         for i in 0..k.count {
@@ -159,6 +164,23 @@ impl Atmosphere {
             tau += k.sigma_t[i] * col[i];
         }
         tau
+    }
+
+    /// Whether the ray hits the ground ahead of its origin (the planet blocks it).
+    #[inline]
+    pub fn blocked_by_ground(&self, ray: &Ray) -> bool {
+        matches!(crate::math::sphere::intersect_sphere(ray, self.planet_radius), Some((t0, _)) if t0 > 0.0)
+    }
+
+    /// Columns from the ray origin (inside the atmosphere or below its top) out to space.
+    pub fn columns_to_space(&self, ray: &Ray) -> Columns {
+        let t_top = crate::math::sphere::intersect_sphere(ray, self.top_radius).map_or(0.0, |(_, t1)| t1.max(0.0));
+        self.columns(ray, 0.0, t_top)
+    }
+
+    /// Optical depth from the ray origin out to space (the star's transmittance is `exp(−τ)`).
+    pub fn optical_depth_to_space(&self, ray: &Ray, k: &Coefficients) -> SampledSpectrum {
+        Self::tau_from_columns(&self.columns_to_space(ray), k)
     }
 
     /// Optical depth of `[t0, t1]` along `ray` at the wavelengths of `k`.

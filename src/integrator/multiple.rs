@@ -25,7 +25,6 @@ use super::single::segment_nee;
 use crate::atmosphere::{Atmosphere, MAX_CONSTITUENTS};
 use crate::distance::PreparedDistance;
 use crate::math::frame::Frame;
-use crate::math::sphere::intersect_sphere;
 use crate::math::{DVec3, Ray};
 use crate::sampling::Stream;
 use crate::scene::Scene;
@@ -69,7 +68,7 @@ pub fn multiple_scattering(scene: &Scene, camera_ray: &Ray, ps: &PathSpectra, st
     // The star seen directly by the camera, attenuated by the whole atmosphere.
     if scene.star.contains(camera_ray.dir) {
         let iv = atm.interval(camera_ray);
-        if !iv.is_some_and(|iv| iv.hits_ground) && !hits_planet(atm, camera_ray) {
+        if !iv.is_some_and(|iv| iv.hits_ground) && !atm.blocked_by_ground(camera_ray) {
             let tau = iv.map_or(SampledSpectrum::zero(), |iv| {
                 atm.optical_depth(camera_ray, iv.t0, iv.t1, &ps.k)
             });
@@ -123,7 +122,7 @@ pub fn multiple_scattering(scene: &Scene, camera_ray: &Ray, ps: &PathSpectra, st
                 let tau = Atmosphere::tau_from_columns(&col, &ps.k);
                 let x = ray.at(t);
                 let d = atm.densities(x.length());
-                let (sigma_s, sigma_t) = atm.sigma_at(x.length(), &ps.k);
+                let (sigma_s, sigma_t) = Atmosphere::sigma_from_densities(&d, &ps.k);
                 let p_ff = sigma_t * tau.exp_neg();
                 if sigma_s[0] <= 0.0 || p_ff[0] <= 0.0 {
                     break;
@@ -174,8 +173,7 @@ pub fn multiple_scattering(scene: &Scene, camera_ray: &Ray, ps: &PathSpectra, st
                     let cos = omega.dot(n);
                     if cos > 0.0 {
                         let to_star = Ray::new(x, omega);
-                        let t_top = intersect_sphere(&to_star, atm.top_radius).map_or(0.0, |(_, t1)| t1.max(0.0));
-                        let tau_star = atm.optical_depth(&to_star, 0.0, t_top, &ps.k);
+                        let tau_star = atm.optical_depth_to_space(&to_star, &ps.k);
                         let c = beta * tau_star.exp_neg() * ps.irradiance * (albedo / PI * cos / r.mean());
                         out.total += c;
                         if depth == 1 {
@@ -228,10 +226,6 @@ fn p_nee_over_p_b(
     let p_a = prep.pdf(atm, &ps.k, &pv.ray, pv.t) / scene.star.solid_angle();
     let p_b = pv.p_b * escape;
     SampledSpectrum::from_fn(|k| if p_b[k] > 0.0 { p_a[k] / p_b[k] } else { 0.0 })
-}
-
-fn hits_planet(atm: &Atmosphere, ray: &Ray) -> bool {
-    matches!(intersect_sphere(ray, atm.planet_radius), Some((t0, _)) if t0 > 0.0)
 }
 
 /// Cosine-weighted direction on the hemisphere about +z (Malley's method).

@@ -11,7 +11,6 @@
 
 use crate::distance::shadow::lit_intervals;
 use crate::math::quadrature::{gauss_legendre, integrate_many};
-use crate::math::sphere::intersect_sphere;
 use crate::math::{DVec3, Ray};
 use crate::sampling::warp::direction_about;
 use crate::scene::Scene;
@@ -94,9 +93,8 @@ pub fn reference_single_spectrum(scene: &Scene, ray: &Ray, lambdas: &[f64], rule
             let x = ray.at(t);
             let d = atm.densities(x.length());
             let to_star = Ray::new(x, omega);
-            let t_top = intersect_sphere(&to_star, atm.top_radius).map_or(0.0, |(_, t1)| t1.max(0.0));
             let cam = atm.columns_r_mu(r1, mu1, t - iv.t0);
-            let star = atm.columns(&to_star, 0.0, t_top);
+            let star = atm.columns_to_space(&to_star);
             for (i, o) in out.iter_mut().enumerate() {
                 let (mut s, mut tau) = (0.0, 0.0);
                 for c in 0..nc {

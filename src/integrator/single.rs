@@ -16,7 +16,6 @@ use super::{HeroMis, PathSpectra};
 use crate::atmosphere::AtmosphereInterval;
 use crate::distance::PreparedDistance;
 use crate::math::Ray;
-use crate::math::sphere::intersect_sphere;
 use crate::sampling::Stream;
 use crate::scene::Scene;
 use crate::spectral::SampledSpectrum;
@@ -76,13 +75,10 @@ pub fn segment_nee(
 
     // Trace the star's visibility against the planet, then its transmittance.
     let to_star = Ray::new(x, omega);
-    if let Some((g0, _)) = intersect_sphere(&to_star, atm.planet_radius)
-        && g0 > 0.0
-    {
+    if atm.blocked_by_ground(&to_star) {
         return None;
     }
-    let t_top = intersect_sphere(&to_star, atm.top_radius).map_or(0.0, |(_, t1)| t1.max(0.0));
-    let tau_star = atm.optical_depth(&to_star, 0.0, t_top, &ps.k);
+    let tau_star = atm.optical_depth_to_space(&to_star, &ps.k);
 
     // Scattering towards the camera: Σ_c σ_s,c ρ_c p_c(ω·d).
     let mu = omega.dot(ray.dir);
