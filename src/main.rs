@@ -151,9 +151,7 @@ fn run_tonemap(a: TonemapArgs) -> Result<(), dusk::CliError> {
     }
     let (w, h, rgb) = dusk::film::exr_io::read_exr_rgb(&a.input).map_err(dusk::CliError::input)?;
     let out = a.out.clone().unwrap_or_else(|| a.input.with_extension("png"));
-    let exposure = dusk::film::tonemap::auto_exposure(&rgb) * 2f64.powf(a.exposure_ev);
-    dusk::film::png_io::write_png(&out, w, h, &dusk::film::tonemap::to_srgb8(&rgb, exposure))
-        .map_err(dusk::CliError::failure)?;
+    dusk::film::tonemap::write_tonemapped_png(&out, w, h, &rgb, a.exposure_ev).map_err(dusk::CliError::failure)?;
     println!(
         "wrote {} ({w}x{h}, exposure {:+} EV from automatic)",
         out.display(),

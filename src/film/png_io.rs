@@ -1,6 +1,5 @@
 //! Tone-mapped 8-bit sRGB PNG output (see [`super::tonemap`]), written atomically.
 
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 /// `dir/.name.tmp`: a temporary name beside the final one, so the rename stays on one file system.
@@ -12,20 +11,28 @@ pub fn temporary_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
 
-/// Writes 8-bit RGB `data` (row-major, 3 bytes per pixel) to `path` atomically.
-pub fn write_png(path: &Path, width: u32, height: u32, data: &[u8]) -> Result<(), String> {
-    let tmp = temporary_path(path);
-    let result = (|| {
-        let file = std::fs::File::create(&tmp).map_err(|e| e.to_string())?;
-        let mut enc = png::Encoder::new(BufWriter::new(file), width, height);
+/// Encodes 8-bit RGB `data` (row-major, 3 bytes per pixel) as a PNG tagged sRGB.
+pub fn encode_png(width: u32, height: u32, data: &[u8]) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, width, height);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
         let mut w = enc.write_header().map_err(|e| e.to_string())?;
         w.write_image_data(data).map_err(|e| e.to_string())?;
         w.finish().map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+/// Writes 8-bit RGB `data` (row-major, 3 bytes per pixel) to `path` atomically.
+pub fn write_png(path: &Path, width: u32, height: u32, data: &[u8]) -> Result<(), String> {
+    let tmp = temporary_path(path);
+    let result = encode_png(width, height, data).and_then(|bytes| {
+        std::fs::write(&tmp, bytes).map_err(|e| e.to_string())?;
         std::fs::rename(&tmp, path).map_err(|e| e.to_string())
-    })();
+    });
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }

@@ -37,6 +37,23 @@ pub fn auto_exposure(pixels: &[[f64; 3]]) -> f64 {
     (0.18 / log_average).min(4.0 / p99)
 }
 
+/// The exposure multiplier for `pixels`: automatic, shifted by `exposure_ev`.
+pub fn exposure(pixels: &[[f64; 3]], exposure_ev: f64) -> f64 {
+    auto_exposure(pixels) * 2f64.powf(exposure_ev)
+}
+
+/// Writes linear sRGB pixels as a tone-mapped 8-bit PNG (atomically) at the automatic exposure
+/// shifted by `exposure_ev`.
+pub fn write_tonemapped_png(
+    path: &std::path::Path,
+    width: u32,
+    height: u32,
+    pixels: &[[f64; 3]],
+    exposure_ev: f64,
+) -> Result<(), String> {
+    super::png_io::write_png(path, width, height, &to_srgb8(pixels, exposure(pixels, exposure_ev)))
+}
+
 /// ACES filmic approximation (Narkowicz 2015), clamped to [0, 1].
 #[inline]
 pub fn filmic(x: f64) -> f64 {

@@ -6,8 +6,8 @@ use crate::CliError;
 use crate::camera::Camera;
 use crate::cli::RenderArgs;
 use crate::film::exr_io::write_exr;
-use crate::film::png_io::{check_writable, write_png};
-use crate::film::tonemap::{auto_exposure, to_srgb8};
+use crate::film::png_io::check_writable;
+use crate::film::tonemap::write_tonemapped_png;
 use crate::film::{Film, PixelStats, sample_to_rgb};
 use crate::integrator::PathSpectra;
 use crate::integrator::multiple::multiple_scattering;
@@ -148,9 +148,7 @@ pub fn write_images(scene: &Scene, film: &Film, out: &Path, seconds: f64) -> Res
         ),
     ];
     write_exr(film, &exr, &meta)?;
-    let rgb = film.rgb();
-    let exposure = auto_exposure(&rgb) * 2f64.powf(r.exposure_ev);
-    write_png(&png, film.width, film.height, &to_srgb8(&rgb, exposure))?;
+    write_tonemapped_png(&png, film.width, film.height, &film.rgb(), r.exposure_ev)?;
     Ok((exr, png))
 }
 

@@ -9,7 +9,7 @@ use super::{image_errors, reference_image::load_or_compute};
 use crate::distance::DistanceSamplerKind;
 use crate::film::Film;
 use crate::film::exr_io::write_exr;
-use crate::film::tonemap::{auto_exposure, to_srgb8};
+use crate::film::tonemap::{exposure, to_srgb8};
 use crate::render::render_samples;
 use crate::scene::Scene;
 use base64::Engine;
@@ -71,8 +71,8 @@ pub fn compare(
     };
     let (reference_img, _) = load_or_compute(scene, dir, reference, long_spp)?;
     let (w, h) = (scene.file.camera.width, scene.file.camera.height);
-    let exposure = auto_exposure(&reference_img) * 2f64.powf(scene.file.render.exposure_ev);
-    let mut panels = vec![("reference".to_string(), to_srgb8(&reference_img, exposure))];
+    let scale = exposure(&reference_img, scene.file.render.exposure_ev);
+    let mut panels = vec![("reference".to_string(), to_srgb8(&reference_img, scale))];
     let mut entries = Vec::new();
     for &kind in samplers {
         let (film, spp, seconds) = render_for(scene, kind, budget);
@@ -86,7 +86,7 @@ pub fn compare(
         write_exr(&film, &dir.join(format!("{}.exr", kind.name())), &meta)?;
         panels.push((
             format!("{} — {spp} spp, {seconds:.1} s, MAE {mae:.3e}", kind.name()),
-            to_srgb8(&film.rgb(), exposure),
+            to_srgb8(&film.rgb(), scale),
         ));
         let firefly_share = super::firefly_share(&film);
         entries.push(CompareEntry {
@@ -113,7 +113,7 @@ pub fn compare(
     );
     for (i, (label, rgb)) in panels.iter().enumerate() {
         let x = 10.0 + i as f64 * (pw + 10.0);
-        let png = encode_png(w, h, rgb)?;
+        let png = crate::film::png_io::encode_png(w, h, rgb)?;
         let b64 = base64::engine::general_purpose::STANDARD.encode(png);
         svg.push_str(&format!(
             r#"<image x="{x}" y="8" width="{pw}" height="{ph}" style="image-rendering:pixelated" href="data:image/png;base64,{b64}"/><text x="{}" y="{}" text-anchor="middle">{}</text>"#,
@@ -125,16 +125,4 @@ pub fn compare(
     svg.push_str("</svg>");
     svg_to_png(&svg, &dir.join("compare.png"))?;
     Ok(entries)
-}
-
-fn encode_png(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, String> {
-    let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, w, h);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut wr = enc.write_header().map_err(|e| e.to_string())?;
-        wr.write_image_data(rgb).map_err(|e| e.to_string())?;
-    }
-    Ok(out)
 }
