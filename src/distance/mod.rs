@@ -110,6 +110,24 @@ impl PreparedDistance {
         star_dir: DVec3,
         shadow_radius: f64,
     ) -> Self {
+        Self::with_whole_columns(kind, atm, k, ray, iv, star_dir, shadow_radius, None)
+    }
+
+    /// [`PreparedDistance::new`] reusing the caller's columns of the whole interval `iv`
+    /// (`whole`), wherever an interval to be sampled is the whole one (always for `nds` and
+    /// `free-flight`, and for `shadow-aware` on unshadowed rays): a path tracer that needs them
+    /// anyway saves an optical depth per segment.
+    #[allow(clippy::too_many_arguments)] // the seven of `new`, plus the optional reuse
+    pub fn with_whole_columns(
+        kind: DistanceSamplerKind,
+        atm: &Atmosphere,
+        k: &Coefficients,
+        ray: &Ray,
+        iv: AtmosphereInterval,
+        star_dir: DVec3,
+        shadow_radius: f64,
+        whole: Option<&Columns>,
+    ) -> Self {
         let (l1, l2) = (iv.t0, iv.t1);
         let lit = match kind {
             DistanceSamplerKind::ShadowAware => lit_intervals(ray, l1, l2, star_dir, shadow_radius),
@@ -139,7 +157,10 @@ impl PreparedDistance {
             if a > pos {
                 before += atm.optical_depth(ray, pos, a, k);
             }
-            let col = atm.columns(ray, a, b);
+            let col = match whole {
+                Some(c) if (a, b) == (l1, l2) => *c,
+                _ => atm.columns(ray, a, b),
+            };
             let across = Atmosphere::tau_from_columns(&col, k);
             p.col_across[i] = col;
             p.tau_before[i] = before;

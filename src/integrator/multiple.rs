@@ -23,7 +23,7 @@
 use super::PathSpectra;
 use super::single::segment_nee;
 use crate::atmosphere::{Atmosphere, MAX_CONSTITUENTS};
-use crate::distance::PreparedDistance;
+use crate::distance::{DistanceSamplerKind, PreparedDistance};
 use crate::math::frame::Frame;
 use crate::math::{DVec3, Ray};
 use crate::sampling::Stream;
@@ -92,8 +92,14 @@ pub fn multiple_scattering(scene: &Scene, camera_ray: &Ray, ps: &PathSpectra, st
         let (omega_u, u_nee) = (st.uniform2(), st.uniform());
         let (u_ff, u_rr, u_dir) = (st.uniform(), st.uniform(), st.uniform2());
 
+        // The whole segment's columns serve the free flight and, where it samples the whole
+        // segment, the NEE sampler; a last segment under shadow-aware NEE needs neither.
+        let (r0, mu0) = ray.origin_radius_mu();
+        let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, iv.t0);
+        let full = (q > 0.0 || scene.sampler != DistanceSamplerKind::ShadowAware)
+            .then(|| atm.columns_r_mu(ra, mua, iv.t1 - iv.t0));
         // Next-event estimation of the star along this segment.
-        if let Some(n) = segment_nee(scene, &ray, iv, ps, omega_u, u_nee) {
+        if let Some(n) = segment_nee(scene, &ray, iv, ps, omega_u, u_nee, full.as_ref()) {
             let competing = if light_mis { q } else { 0.0 };
             let denom = (r * (n.p_nee + n.p_phase_escape * competing)).mean();
             if denom > 0.0 {
@@ -111,9 +117,7 @@ pub fn multiple_scattering(scene: &Scene, camera_ray: &Ray, ps: &PathSpectra, st
 
         // The path's own collision: free flight with the hero's extinction.
         let tau_target = -(-u_ff).ln_1p();
-        let (r0, mu0) = ray.origin_radius_mu();
-        let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, iv.t0);
-        let full = atm.columns_r_mu(ra, mua, iv.t1 - iv.t0);
+        let full = full.expect("computed whenever the path continues");
         let tau_full = Atmosphere::tau_from_columns(&full, &ps.k);
         match atm.invert_in_segment(ra, mua, iv.t1 - iv.t0, &full, tau_target, &weights_h) {
             Some((s, col)) => {

@@ -13,7 +13,7 @@
 //! is unbiased per wavelength.
 
 use super::{HeroMis, PathSpectra};
-use crate::atmosphere::AtmosphereInterval;
+use crate::atmosphere::{AtmosphereInterval, Columns};
 use crate::distance::PreparedDistance;
 use crate::math::Ray;
 use crate::sampling::Stream;
@@ -43,7 +43,7 @@ pub fn single_scattering(scene: &Scene, ray: &Ray, ps: &PathSpectra, stream: &mu
     let Some(iv) = scene.atmosphere.interval(ray) else {
         return SampledSpectrum::zero();
     };
-    let Some(n) = segment_nee(scene, ray, iv, ps, omega_u, u) else {
+    let Some(n) = segment_nee(scene, ray, iv, ps, omega_u, u, None) else {
         return SampledSpectrum::zero();
     };
     let l = match scene.mis {
@@ -55,7 +55,8 @@ pub fn single_scattering(scene: &Scene, ray: &Ray, ps: &PathSpectra, stream: &mu
 }
 
 /// Next-event estimation of the star along one segment `iv` of `ray`: star direction from
-/// `omega_u`, distance from `u` with the scene's sampler.
+/// `omega_u`, distance from `u` with the scene's sampler. `whole`, if given, holds the columns
+/// of the whole segment (see [`PreparedDistance::with_whole_columns`]).
 pub fn segment_nee(
     scene: &Scene,
     ray: &Ray,
@@ -63,10 +64,12 @@ pub fn segment_nee(
     ps: &PathSpectra,
     omega_u: [f64; 2],
     u: f64,
+    whole: Option<&Columns>,
 ) -> Option<NeeSample> {
     let atm = &scene.atmosphere;
     let omega = scene.star.sample_direction(omega_u);
-    let prep = PreparedDistance::new(scene.sampler, atm, &ps.k, ray, iv, omega, scene.shadow_radius);
+    let prep =
+        PreparedDistance::with_whole_columns(scene.sampler, atm, &ps.k, ray, iv, omega, scene.shadow_radius, whole);
     if prep.is_empty() {
         return None;
     }
