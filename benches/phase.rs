@@ -17,7 +17,7 @@ fn bench(c: &mut Criterion) {
             let mut u = 0.1234f64;
             b.iter(|| {
                 u = (u + 0.618_033_988_749_895).fract();
-                p.sample(black_box(dir), [u, 1.0 - u])
+                p.sample(black_box(dir), [u, 1.0 - u], 550.0)
             })
         });
     }

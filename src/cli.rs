@@ -1,6 +1,8 @@
-//! Command-line interface: `dusk render`, `dusk probe` (and the study commands).
+//! Command-line interface of the binary: `dusk render`, `dusk probe` (and the study commands).
+//! The library does not depend on it (nor on clap).
 
-use crate::distance::DistanceSamplerKind;
+use dusk::distance::DistanceSamplerKind;
+use dusk::integrator::IntegratorKind;
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -48,8 +50,8 @@ pub struct SceneArgs {
     #[arg(long)]
     pub threads: Option<usize>,
     /// Light transport: single or multiple (overrides render.integrator).
-    #[arg(long, value_parser = ["single", "multiple"])]
-    pub integrator: Option<String>,
+    #[arg(long, value_parser = IntegratorKind::parse)]
+    pub integrator: Option<IntegratorKind>,
     /// Most scattering events per path with the multiple integrator (overrides render.max_depth).
     #[arg(long)]
     pub max_depth: Option<u32>,
@@ -65,8 +67,8 @@ impl SceneArgs {
         if let Some(s) = self.seed {
             o.push(format!("render.seed={s}"));
         }
-        if let Some(i) = &self.integrator {
-            o.push(format!("render.integrator={i}"));
+        if let Some(i) = self.integrator {
+            o.push(format!("render.integrator={}", i.name()));
         }
         if let Some(d) = self.max_depth {
             o.push(format!("render.max_depth={d}"));

@@ -7,7 +7,10 @@
 //! Modules, from the bottom up: [`math`] (f64 geometry at planetary scale), [`sampling`]
 //! (random streams and warps), [`spectral`] (hero wavelengths, CIE, solar spectrum),
 //! [`phase`] (phase functions), [`atmosphere`] (analytic optical depth and its inverse),
-//! [`light`] (the star). SI units throughout; wavelengths in nm.
+//! [`light`] and [`ground`] (behind enum interfaces), [`world`] (atmosphere, ground and
+//! lights), [`distance`] (the distance samplers), [`integrator`], [`camera`], [`film`],
+//! [`render`], [`probe`] and [`study`] on top, and [`scene`], which parses scene files and
+//! builds the runtime objects. The command line lives in the binary, not here. SI units throughout; wavelengths in nm.
 
 // Comparisons like `!(x > 0.0)` are deliberate: they reject NaN along with the out-of-range
 // values. Index loops over the parallel fixed-size per-constituent arrays read more plainly
@@ -19,11 +22,14 @@
 )]
 #![allow(clippy::excessive_precision)]
 
+#[macro_use]
+pub mod names;
+
 pub mod atmosphere;
 pub mod camera;
-pub mod cli;
 pub mod distance;
 pub mod film;
+pub mod ground;
 pub mod integrator;
 pub mod light;
 pub mod math;
@@ -34,6 +40,7 @@ pub mod sampling;
 pub mod scene;
 pub mod spectral;
 pub mod study;
+pub mod world;
 
 /// An error for the command line: a message and the exit status (2 for bad input, 1 for a
 /// failure while working).

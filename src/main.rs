@@ -1,16 +1,22 @@
 //! The `dusk` binary: parses the command line, calls the library, reports errors.
 //! Bad input (flags, scene keys, values) exits with status 2 and one clear message.
 
+mod cli;
+
 use clap::Parser;
-use dusk::cli::{Cli, Command, CompareArgs, ConvergeArgs, ProbeArgs, SceneArgs, StudyArgs, TonemapArgs};
+use cli::{Cli, Command, CompareArgs, ConvergeArgs, ProbeArgs, RenderArgs, SceneArgs, StudyArgs, TonemapArgs};
+use dusk::film::png_io::check_writable;
+use dusk::render::{multiply_scattered_share, output_paths, render, tile_count, write_images};
 use dusk::scene::Scene;
+use indicatif::{ProgressBar, ProgressStyle};
 use std::process::ExitCode;
+use std::time::Instant;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Probe(a) => run_probe(a),
-        Command::Render(a) => dusk::render::run_cli(a),
+        Command::Render(a) => run_render(a),
         Command::Converge(a) => run_converge(a),
         Command::Compare(a) => run_compare(a),
         Command::Tonemap(a) => run_tonemap(a),
@@ -31,12 +37,69 @@ fn load(args: &SceneArgs) -> Result<Scene, dusk::CliError> {
     Scene::load(args.scene.as_deref(), &args.overrides()).map_err(|e| dusk::CliError::input(e.0))
 }
 
+/// The `dusk render` command.
+fn run_render(a: RenderArgs) -> Result<(), dusk::CliError> {
+    if let Some(t) = a.scene.threads {
+        dusk::set_threads(t)?;
+    }
+    let mut overrides = a.scene.overrides();
+    if let Some(s) = a.spp {
+        overrides.push(format!("render.spp={s}"));
+    }
+    if let Some(w) = a.width {
+        overrides.push(format!("camera.width={w}"));
+    }
+    if let Some(h) = a.height {
+        overrides.push(format!("camera.height={h}"));
+    }
+    let scene = Scene::load(a.scene.scene.as_deref(), &overrides).map_err(|e| dusk::CliError::input(e.0))?;
+    let (exr, png) = output_paths(&a.out);
+    check_writable(&exr).map_err(dusk::CliError::input)?;
+    check_writable(&png).map_err(dusk::CliError::input)?;
+
+    let (w, h) = scene.camera.resolution();
+    let bar = ProgressBar::new(tile_count(w, h));
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} tiles, {elapsed} elapsed, {eta} left")
+            .expect("valid template"),
+    );
+    let start = Instant::now();
+    let film = render(&scene, Some(&bar));
+    let seconds = start.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    write_images(&scene, &film, &a.out, seconds).map_err(dusk::CliError::failure)?;
+    let spp = scene.render.spp;
+    let samples = scene.camera.pixel_count() as f64 * spp as f64;
+    println!(
+        "rendered {} ({w}x{h}, {spp} spp, {}) in {seconds:.2} s: {:.3} M samples/s; wrote {} and {}",
+        scene.source,
+        scene.integrator.sampler(),
+        samples / seconds / 1e6,
+        exr.display(),
+        png.display()
+    );
+    if let Some(share) = multiply_scattered_share(&film) {
+        println!(
+            "light scattered more than once: {:.1} % of the scattered light's luminance (the lights seen directly \
+             excluded; EXR layers direct.*, single.*, multiple.*)",
+            100.0 * share
+        );
+    }
+    Ok(())
+}
+
 fn run_probe(a: ProbeArgs) -> Result<(), dusk::CliError> {
     let scene = load(&a.scene)?;
     if !(360.0..=830.0).contains(&a.wavelength) {
         return Err(dusk::CliError::input(format!(
             "--wavelength {}: must be between 360 and 830 nm",
             a.wavelength
+        )));
+    }
+    if !a.azimuth.is_finite() {
+        return Err(dusk::CliError::input(format!(
+            "--azimuth {}: must be a finite number of degrees",
+            a.azimuth
         )));
     }
     if !(-90.0..=90.0).contains(&a.elevation) {

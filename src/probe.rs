@@ -1,10 +1,8 @@
 //! `dusk probe`: the radiance along one line of sight, by Monte Carlo (with its standard
 //! error) and by the deterministic reference, at one wavelength.
 
-use crate::integrator::PathSpectra;
-use crate::integrator::multiple::multiple_scattering;
 use crate::integrator::reference::{DiskRule, reference_single};
-use crate::integrator::single::single_scattering;
+use crate::integrator::{Integrator, PathSpectra};
 use crate::math::Ray;
 use crate::sampling::Stream;
 use crate::scene::Scene;
@@ -39,9 +37,8 @@ pub fn probe(scene: &Scene, elevation_deg: f64, azimuth_deg: f64, lambda_nm: f64
         scene.camera_position(),
         scene.view_direction(elevation_deg, azimuth_deg),
     );
-    let ps = PathSpectra::new(scene, SampledWavelengths::monochromatic(lambda_nm));
-    let seed = scene.file.render.seed;
-    let multiple = scene.file.render.integrator == crate::scene::IntegratorKind::Multiple;
+    let ps = PathSpectra::new(&scene.world, SampledWavelengths::monochromatic(lambda_nm));
+    let seed = scene.render.seed;
     let chunks = samples.div_ceil(CHUNK);
     let partial: Vec<(f64, f64)> = (0..chunks)
         .into_par_iter()
@@ -49,11 +46,7 @@ pub fn probe(scene: &Scene, elevation_deg: f64, azimuth_deg: f64, lambda_nm: f64
             let (mut s, mut s2) = (0.0, 0.0);
             for i in c * CHUNK..((c + 1) * CHUNK).min(samples) {
                 let mut st = Stream::new(i, 0, seed);
-                let l = if multiple {
-                    multiple_scattering(scene, &ray, &ps, &mut st).total[0]
-                } else {
-                    single_scattering(scene, &ray, &ps, &mut st)[0]
-                };
+                let l = scene.integrator.radiance(&scene.world, &ray, &ps, &mut st).total[0];
                 s += l;
                 s2 += l * l;
             }
@@ -69,8 +62,9 @@ pub fn probe(scene: &Scene, elevation_deg: f64, azimuth_deg: f64, lambda_nm: f64
         0.0
     };
     let seconds = start.elapsed().as_secs_f64();
-    let reference = (!multiple).then(|| reference_single(scene, &ray, lambda_nm, DiskRule::default()));
-    let units = match scene.star.irradiance {
+    let reference = matches!(scene.integrator, Integrator::Single(_))
+        .then(|| reference_single(&scene.world, &ray, lambda_nm, DiskRule::default()));
+    let units = match scene.star().irradiance_kind() {
         crate::light::Irradiance::Solar => "W m^-2 sr^-1 nm^-1",
         crate::light::Irradiance::Unit => "sr^-1 (per unit top-of-atmosphere irradiance)",
     };
@@ -80,7 +74,7 @@ pub fn probe(scene: &Scene, elevation_deg: f64, azimuth_deg: f64, lambda_nm: f64
         reference,
         samples,
         seconds,
-        sampler: scene.sampler.name().to_string(),
+        sampler: scene.integrator.sampler().name().to_string(),
         wavelength_nm: lambda_nm,
         elevation_deg,
         azimuth_deg,

@@ -36,7 +36,8 @@ pub struct Constituent {
 /// The atmosphere of a planet. Radii in metres from the planet centre.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Atmosphere {
-    /// Radius of the ground (m).
+    /// Radius of the altitude datum (m): every constituent's altitudes are measured from it.
+    /// (The ground that blocks rays is the world's `Ground`.)
     pub planet_radius: f64,
     /// Radius of the top of the atmosphere (m); nothing scatters above it.
     pub top_radius: f64,
@@ -164,12 +165,6 @@ impl Atmosphere {
             tau += k.sigma_t[i] * col[i];
         }
         tau
-    }
-
-    /// Whether the ray hits the ground ahead of its origin (the planet blocks it).
-    #[inline]
-    pub fn blocked_by_ground(&self, ray: &Ray) -> bool {
-        matches!(crate::math::sphere::intersect_sphere(ray, self.planet_radius), Some((t0, _)) if t0 > 0.0)
     }
 
     /// Columns from the ray origin (inside the atmosphere or below its top) out to space.
@@ -331,31 +326,12 @@ impl Atmosphere {
         Some((s, col))
     }
 
-    /// The atmospheric interval `[l1, l2]` of a ray: where it is inside the top sphere and
-    /// before it hits the ground, clipped to `t ≥ 0`. Also reports whether the ray ends on the
-    /// ground. `None` if the ray never enters the atmosphere.
-    pub fn interval(&self, ray: &Ray) -> Option<AtmosphereInterval> {
-        let (r0, mu0) = ray.origin_radius_mu();
-        let (a, b) = crate::math::sphere::intersect_sphere_r_mu(r0, mu0, self.top_radius)?;
-        let (mut l1, mut l2) = (a.max(0.0), b);
-        let mut hits_ground = false;
-        if let Some((g0, _)) = crate::math::sphere::intersect_sphere_r_mu(r0, mu0, self.planet_radius)
-            && g0 >= 0.0
-            && g0 < l2
-        {
-            l2 = g0;
-            hits_ground = true;
-        }
-        if r0 < self.planet_radius {
-            // Inside the planet: nothing is visible.
-            return None;
-        }
-        l1 = l1.min(l2);
-        (l2 > l1).then_some(AtmosphereInterval {
-            t0: l1,
-            t1: l2,
-            hits_ground,
-        })
+    /// Where a ray from radius `r0` with zenith cosine `mu0` is inside the top sphere:
+    /// `(t_in, t_out)` (the entry may be behind the origin). The ground is the world's business
+    /// (`World::interval` clips this at it).
+    #[inline]
+    pub fn shell_interval_r_mu(&self, r0: f64, mu0: f64) -> Option<(f64, f64)> {
+        crate::math::sphere::intersect_sphere_r_mu(r0, mu0, self.top_radius)
     }
 }
 

@@ -23,7 +23,6 @@ use crate::math::{DVec3, Ray};
 use crate::spectral::SampledSpectrum;
 use serde::{Deserialize, Serialize};
 use shadow::{LitIntervals, ShadowCase, lit_intervals};
-use std::fmt;
 
 /// The distance-sampling technique, by its scene-file / CLI name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -34,36 +33,11 @@ pub enum DistanceSamplerKind {
     ShadowAware,
 }
 
-impl DistanceSamplerKind {
-    pub const ALL: [DistanceSamplerKind; 3] = [
-        DistanceSamplerKind::FreeFlight,
-        DistanceSamplerKind::Nds,
-        DistanceSamplerKind::ShadowAware,
-    ];
-
-    /// The name used in scene files and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            DistanceSamplerKind::FreeFlight => "free-flight",
-            DistanceSamplerKind::Nds => "nds",
-            DistanceSamplerKind::ShadowAware => "shadow-aware",
-        }
-    }
-
-    /// Parses a name; the error lists the allowed ones.
-    pub fn parse(name: &str) -> Result<Self, String> {
-        Self::ALL
-            .into_iter()
-            .find(|k| k.name() == name)
-            .ok_or_else(|| format!("unknown sampler {name:?}: allowed are \"free-flight\", \"nds\", \"shadow-aware\""))
-    }
-}
-
-impl fmt::Display for DistanceSamplerKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
+crate::named_enum!(DistanceSamplerKind, "sampler", [
+    FreeFlight => "free-flight",
+    Nds => "nds",
+    ShadowAware => "shadow-aware",
+]);
 
 /// A sampled distance.
 #[derive(Clone, Copy, Debug)]

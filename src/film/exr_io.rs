@@ -1,8 +1,9 @@
 //! OpenEXR output (and input, for round trips) via the `exr` crate: 32-bit float channels
 //! `R, G, B` (linear sRGB / Rec. 709 primaries, the radiometric units of the scene) and the
 //! per-pixel standard error of the mean as `stderr.R, stderr.G, stderr.B`, plus a sample-count
-//! channel `spp`; multiple-scattering renders add `single.R/G/B` (light scattered once) and
-//! `multiple.R/G/B` (everything else). Metadata go into the header as text attributes (`dusk.*`).
+//! channel `spp`; multiple-scattering renders add the layers `direct.R/G/B` (a light seen
+//! directly), `single.R/G/B` (light scattered once) and `multiple.R/G/B` (more often), each
+//! accumulated on its own; they sum to `R G B` (to float rounding). Metadata go into the header as text attributes (`dusk.*`).
 //! Written to a temporary file in the same directory, then renamed, so no half-written image
 //! is ever left under the final name.
 
@@ -25,22 +26,14 @@ pub fn write_exr(film: &Film, path: &Path, metadata: &[(&str, String)]) -> std::
         channel("stderr.B", &|p| p.stderr()[2] as f32),
         channel("spp", &|p| p.n as f32),
     ];
-    if let Some(single) = &film.single {
-        for (c, name) in ["R", "G", "B"].iter().enumerate() {
-            channels.push(AnyChannel::new(
-                format!("single.{name}").as_str(),
-                FlatSamples::F32(single.iter().map(|p| p.mean[c] as f32).collect()),
-            ));
-            channels.push(AnyChannel::new(
-                format!("multiple.{name}").as_str(),
-                FlatSamples::F32(
-                    film.pixels
-                        .iter()
-                        .zip(single)
-                        .map(|(t, s)| (t.mean[c] - s.mean[c]) as f32)
-                        .collect(),
-                ),
-            ));
+    if let Some(layers) = &film.layers {
+        for (l, layer) in super::LAYER_NAMES.iter().enumerate() {
+            for (c, name) in ["R", "G", "B"].iter().enumerate() {
+                channels.push(AnyChannel::new(
+                    format!("{layer}.{name}").as_str(),
+                    FlatSamples::F32(layers.iter().map(|p| p[l].mean[c] as f32).collect()),
+                ));
+            }
         }
     }
     let mut attrs = LayerAttributes::named("dusk");

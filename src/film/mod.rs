@@ -66,30 +66,73 @@ pub fn sample_to_rgb(wl: &SampledWavelengths, l: SampledSpectrum) -> [f64; 3] {
     xyz_to_linear_srgb(xyz.map(|v| v * norm))
 }
 
-/// An image of pixel statistics, row-major from the top-left.
+/// Which layers a film keeps besides the total.
+pub const LAYER_NAMES: [&str; 3] = ["direct", "single", "multiple"];
+
+/// An image of pixel statistics, row-major from the top-left. The film decides the path's
+/// wavelengths (the visible spectrum by hero-wavelength sampling, or one wavelength) and turns
+/// spectral estimates into linear sRGB; with layers it accumulates the directly seen light,
+/// single and multiple scattering separately (none derived by subtraction).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {
     pub width: u32,
     pub height: u32,
+    /// Render this one wavelength (nm) instead of the visible spectrum.
+    pub wavelength_nm: Option<f64>,
+    /// Statistics of the total radiance.
     pub pixels: Vec<PixelStats>,
-    /// The once-scattered part (multiple-scattering renders only); the EXR's `single` and
-    /// `multiple` (= total − single) layers.
-    pub single: Option<Vec<PixelStats>>,
+    /// Statistics of each layer of [`LAYER_NAMES`], if kept.
+    pub layers: Option<Vec<[PixelStats; 3]>>,
 }
 
 impl Film {
+    /// A spectral film without layers.
     pub fn new(width: u32, height: u32) -> Self {
         Film {
             width,
             height,
-            pixels: vec![PixelStats::default(); (width * height) as usize],
-            single: None,
+            wavelength_nm: None,
+            pixels: vec![PixelStats::default(); width as usize * height as usize],
+            layers: None,
+        }
+    }
+
+    /// This film at one wavelength (`Some`) or over the visible spectrum (`None`).
+    pub fn with_wavelength(mut self, wavelength_nm: Option<f64>) -> Self {
+        self.wavelength_nm = wavelength_nm;
+        self
+    }
+
+    /// This film, keeping the direct, single and multiple layers if `layered`.
+    pub fn with_layers(mut self, layered: bool) -> Self {
+        self.layers = layered.then(|| vec![[PixelStats::default(); 3]; self.pixels.len()]);
+        self
+    }
+
+    /// The wavelengths of one path from one uniform number.
+    #[inline]
+    pub fn sample_wavelengths(&self, u: f64) -> SampledWavelengths {
+        match self.wavelength_nm {
+            Some(l) => SampledWavelengths::monochromatic(l),
+            None => SampledWavelengths::sample_visible(u),
         }
     }
 
     /// Pixel means as linear sRGB.
     pub fn rgb(&self) -> Vec<[f64; 3]> {
         self.pixels.iter().map(|p| p.mean).collect()
+    }
+
+    /// The summed luminance of each layer's pixel means (`None` without layers).
+    pub fn layer_luminance(&self) -> Option<[f64; 3]> {
+        let layers = self.layers.as_ref()?;
+        let mut sum = [0.0; 3];
+        for px in layers {
+            for (s, p) in sum.iter_mut().zip(px) {
+                *s += tonemap::luminance(p.mean);
+            }
+        }
+        Some(sum)
     }
 }
 

@@ -1,12 +1,21 @@
-//! Integrators: the Monte Carlo single-scattering estimator with next-event estimation of the
-//! star, and the deterministic reference it is checked against.
+//! Integrators behind one interface, [`Integrator`]: single scattering with next-event
+//! estimation of the lights, and the multiple-scattering path tracer. Render, probe, converge
+//! and compare all call [`Integrator::radiance`]; the deterministic reference lives beside them.
+//!
+//! An integrator sees the runtime [`World`] (atmosphere, ground, lights), a ray, the path's
+//! wavelengths and a random stream — never the scene file.
 
 pub mod multiple;
 pub mod reference;
 pub mod single;
 
 use crate::atmosphere::Coefficients;
+use crate::distance::DistanceSamplerKind;
+use crate::light::MAX_LIGHTS;
+use crate::math::Ray;
+use crate::sampling::Stream;
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
+use crate::world::World;
 use serde::{Deserialize, Serialize};
 
 /// How the estimates at the four hero wavelengths are weighted.
@@ -14,11 +23,139 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "kebab-case")]
 pub enum HeroMis {
     /// One-sample MIS with the balance heuristic over the wavelengths: divide by the mean of
-    /// the four distance pdfs (Wilkie et al. 2014).
+    /// the four pdfs (Wilkie et al. 2014).
     #[default]
     Balance,
     /// Divide by the hero wavelength's pdf alone (as the paper did); unbiased, noisier.
     Hero,
+}
+
+impl HeroMis {
+    /// The combined density of a sample from the per-wavelength densities `p`: their mean
+    /// (balance) or the hero's.
+    #[inline]
+    pub fn combine(self, p: SampledSpectrum) -> f64 {
+        match self {
+            HeroMis::Balance => p.mean(),
+            HeroMis::Hero => p[0],
+        }
+    }
+}
+
+/// Which light transport to compute (the scene file's `render.integrator`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorKind {
+    /// Single scattering with NEE of the lights (the paper's Fig. 1–7, 10).
+    Single,
+    /// Path-traced multiple scattering with NEE on every segment (Fig. 8, 9).
+    Multiple,
+}
+
+crate::named_enum!(HeroMis, "hero-wavelength weighting", [Balance => "balance", Hero => "hero"]);
+crate::named_enum!(IntegratorKind, "integrator", [Single => "single", Multiple => "multiple"]);
+
+/// Single scattering: one NEE sample along the camera ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SingleScattering {
+    pub sampler: DistanceSamplerKind,
+    pub mis: HeroMis,
+}
+
+/// Multiple scattering: a volumetric path tracer (see [`multiple`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MultipleScattering {
+    pub sampler: DistanceSamplerKind,
+    pub mis: HeroMis,
+    /// Most scattering events per path (≥ 1; 1 equals single scattering).
+    pub max_depth: u32,
+    /// Weight NEE against phase sampling that reaches a light (balance heuristic).
+    pub light_mis: bool,
+}
+
+/// An integrator with its settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Integrator {
+    Single(SingleScattering),
+    Multiple(MultipleScattering),
+}
+
+/// Radiance by where it comes from. `total` is their sum.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Layers {
+    /// A light seen directly (attenuated by the atmosphere).
+    pub direct: SampledSpectrum,
+    /// Light scattered exactly once, in the air or on the ground.
+    pub single: SampledSpectrum,
+    /// Light scattered more than once.
+    pub multiple: SampledSpectrum,
+}
+
+/// One estimate of the radiance along a ray, at the path's wavelengths.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Radiance {
+    pub total: SampledSpectrum,
+    pub layers: Layers,
+}
+
+impl Radiance {
+    /// From the layers; the total is their sum.
+    #[inline]
+    pub fn from_layers(layers: Layers) -> Self {
+        Radiance {
+            total: layers.direct + layers.single + layers.multiple,
+            layers,
+        }
+    }
+}
+
+impl Integrator {
+    /// One estimate of the radiance arriving along `-ray.dir` at the ray origin
+    /// (W m⁻² sr⁻¹ nm⁻¹) at the wavelengths of `ps`.
+    #[inline]
+    pub fn radiance(&self, world: &World, ray: &Ray, ps: &PathSpectra, stream: &mut Stream) -> Radiance {
+        match self {
+            Integrator::Single(s) => {
+                let l = single::single_scattering(world, s, ray, ps, stream);
+                Radiance {
+                    total: l,
+                    layers: Layers {
+                        single: l,
+                        ..Layers::default()
+                    },
+                }
+            }
+            Integrator::Multiple(m) => multiple::multiple_scattering(world, m, ray, ps, stream),
+        }
+    }
+
+    pub fn kind(&self) -> IntegratorKind {
+        match self {
+            Integrator::Single(_) => IntegratorKind::Single,
+            Integrator::Multiple(_) => IntegratorKind::Multiple,
+        }
+    }
+
+    /// The distance sampler of next-event estimation.
+    pub fn sampler(&self) -> DistanceSamplerKind {
+        match self {
+            Integrator::Single(s) => s.sampler,
+            Integrator::Multiple(m) => m.sampler,
+        }
+    }
+
+    /// The same integrator with another distance sampler.
+    pub fn with_sampler(self, sampler: DistanceSamplerKind) -> Self {
+        match self {
+            Integrator::Single(s) => Integrator::Single(SingleScattering { sampler, ..s }),
+            Integrator::Multiple(m) => Integrator::Multiple(MultipleScattering { sampler, ..m }),
+        }
+    }
+
+    /// Whether the radiance is split into meaningful layers (direct, single, multiple).
+    pub fn has_layers(&self) -> bool {
+        matches!(self, Integrator::Multiple(_))
+    }
 }
 
 /// Per-path spectral quantities, computed once per camera sample.
@@ -27,16 +164,20 @@ pub struct PathSpectra {
     pub wl: SampledWavelengths,
     /// Constituent coefficients at the path's wavelengths.
     pub k: Coefficients,
-    /// Star irradiance at the path's wavelengths (W m⁻² nm⁻¹).
-    pub irradiance: SampledSpectrum,
+    /// Each light's irradiance at the path's wavelengths (W m⁻² nm⁻¹).
+    pub irradiance: [SampledSpectrum; MAX_LIGHTS],
 }
 
 impl PathSpectra {
-    pub fn new(scene: &crate::scene::Scene, wl: SampledWavelengths) -> Self {
+    pub fn new(world: &World, wl: SampledWavelengths) -> Self {
+        let mut irradiance = [SampledSpectrum::zero(); MAX_LIGHTS];
+        for (i, l) in world.lights().iter().enumerate() {
+            irradiance[i] = wl.eval(|x| l.irradiance(x));
+        }
         PathSpectra {
             wl,
-            k: scene.atmosphere.coefficients(&wl),
-            irradiance: wl.eval(|l| scene.star.irradiance.eval(l)),
+            k: world.atmosphere.coefficients(&wl),
+            irradiance,
         }
     }
 }

@@ -13,7 +13,8 @@ use crate::distance::shadow::lit_intervals;
 use crate::math::quadrature::{gauss_legendre, integrate_many};
 use crate::math::{DVec3, Ray};
 use crate::sampling::warp::direction_about;
-use crate::scene::Scene;
+use crate::light::Light;
+use crate::world::World;
 use std::f64::consts::PI;
 
 /// How the star's disk is integrated.
@@ -34,22 +35,22 @@ impl Default for DiskRule {
     }
 }
 
-/// Directions and weights (summing to 1) of the rule for the scene's star.
-pub fn disk_directions(scene: &Scene, rule: DiskRule) -> Vec<(DVec3, f64)> {
-    let star = &scene.star;
+/// Directions and weights (summing to 1) of the rule for a light's disk.
+pub fn disk_directions(light: &Light, rule: DiskRule) -> Vec<(DVec3, f64)> {
+    let (dir, radius) = (light.direction(), light.angular_radius());
     match rule {
-        DiskRule::Point => vec![(star.dir, 1.0)],
+        DiskRule::Point => vec![(dir, 1.0)],
         DiskRule::Disk { radial, azimuthal } => {
             let (x, w) = gauss_legendre(radial);
             let mut out = Vec::with_capacity(radial * azimuthal);
             for i in 0..radial {
                 // v = (θ/θs)² in [0, 1] is uniform in area.
                 let v = 0.5 * (x[i] + 1.0);
-                let theta = star.angular_radius * v.sqrt();
+                let theta = radius * v.sqrt();
                 for j in 0..azimuthal {
                     let phi = 2.0 * PI * (j as f64 + 0.5) / azimuthal as f64;
                     out.push((
-                        direction_about(star.dir, theta.cos(), phi),
+                        direction_about(dir, theta.cos(), phi),
                         0.5 * w[i] / azimuthal as f64,
                     ));
                 }
@@ -59,19 +60,24 @@ pub fn disk_directions(scene: &Scene, rule: DiskRule) -> Vec<(DVec3, f64)> {
     }
 }
 
-/// Single-scattered radiance (W m⁻² sr⁻¹ nm⁻¹) along `-ray.dir` at `lambda_nm`, by quadrature.
-pub fn reference_single(scene: &Scene, ray: &Ray, lambda_nm: f64, rule: DiskRule) -> f64 {
-    reference_single_spectrum(scene, ray, &[lambda_nm], rule)[0] * scene.star.irradiance.eval(lambda_nm)
+/// Single-scattered radiance (W m⁻² sr⁻¹ nm⁻¹) along `-ray.dir` at `lambda_nm`, by quadrature,
+/// summed over the world's lights.
+pub fn reference_single(world: &World, ray: &Ray, lambda_nm: f64, rule: DiskRule) -> f64 {
+    world
+        .lights()
+        .iter()
+        .map(|l| reference_single_spectrum(world, l, ray, &[lambda_nm], rule)[0] * l.irradiance(lambda_nm))
+        .sum()
 }
 
-/// Single-scattered radiance per unit star irradiance (sr⁻¹) at many wavelengths at once: the
-/// columns along the ray are wavelength-independent, so one adaptive quadrature of the
-/// vector-valued integrand serves every wavelength.
-pub fn reference_single_spectrum(scene: &Scene, ray: &Ray, lambdas: &[f64], rule: DiskRule) -> Vec<f64> {
-    let atm = &scene.atmosphere;
+/// Single-scattered radiance of one light per unit of its irradiance (sr⁻¹) at many
+/// wavelengths at once: the columns along the ray are wavelength-independent, so one adaptive
+/// quadrature of the vector-valued integrand serves every wavelength.
+pub fn reference_single_spectrum(world: &World, light: &Light, ray: &Ray, lambdas: &[f64], rule: DiskRule) -> Vec<f64> {
+    let atm = &world.atmosphere;
     let n = lambdas.len();
     let mut total = vec![0.0; n];
-    let Some(iv) = atm.interval(ray) else {
+    let Some(iv) = world.interval(ray) else {
         return total;
     };
     // Per constituent and wavelength: σ_s and σ_t at reference density.
@@ -86,9 +92,13 @@ pub fn reference_single_spectrum(scene: &Scene, ray: &Ray, lambdas: &[f64], rule
     let sigma_t = coef(&|c, l| c.scattering.map_or(0.0, |s| s.eval(l)) + c.absorption.map_or(0.0, |a| a.eval(l)));
     let (r0, mu0) = ray.origin_radius_mu();
     let (r1, mu1) = crate::math::ray::radius_mu(r0, mu0, iv.t0);
-    for (omega, weight) in disk_directions(scene, rule) {
+    for (omega, weight) in disk_directions(light, rule) {
         let mu = omega.dot(ray.dir);
-        let phase: Vec<f64> = atm.constituents.iter().map(|c| c.phase.eval(mu)).collect();
+        let phase: Vec<Vec<f64>> = atm
+            .constituents
+            .iter()
+            .map(|c| lambdas.iter().map(|&l| c.phase.eval_at(mu, l)).collect())
+            .collect();
         let integrand = |t: f64, out: &mut [f64]| {
             let x = ray.at(t);
             let d = atm.densities(x.length());
@@ -98,13 +108,16 @@ pub fn reference_single_spectrum(scene: &Scene, ray: &Ray, lambdas: &[f64], rule
             for (i, o) in out.iter_mut().enumerate() {
                 let (mut s, mut tau) = (0.0, 0.0);
                 for c in 0..nc {
-                    s += sigma_s[c][i] * d[c] * phase[c];
+                    s += sigma_s[c][i] * d[c] * phase[c][i];
                     tau += sigma_t[c][i] * (cam[c] + star[c]);
                 }
                 *o = if s > 0.0 { s * (-tau).exp() } else { 0.0 };
             }
         };
-        let lit = lit_intervals(ray, iv.t0, iv.t1, omega, atm.planet_radius);
+        // The exact shadow: a cylinder of the ground's own radius (the sphere's shadow under
+        // parallel light).
+        let crate::ground::Ground::Sphere(g) = world.ground;
+        let lit = lit_intervals(ray, iv.t0, iv.t1, omega, g.radius);
         for &(a, b) in &lit.intervals[..lit.count] {
             let v = integrate_many(integrand, n, a, b, 1e-7, 0.0);
             for i in 0..n {

@@ -21,6 +21,7 @@ mod liu;
 mod rayleigh;
 
 use crate::sampling::warp::direction_about;
+use crate::spectral::{SampledSpectrum, SampledWavelengths};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -61,9 +62,18 @@ impl PhaseFunction {
         }
     }
 
-    /// Density (sr⁻¹) at scattering cosine `mu`.
+    /// Density (sr⁻¹) at scattering cosine `mu` for each of the path's wavelengths. Every
+    /// integrator evaluates phase functions through this (or [`PhaseFunction::eval_at`]), so a
+    /// wavelength-dependent phase function (a Mie `g(λ)`) is a change here alone. Today's
+    /// functions do not vary with wavelength: one evaluation serves all four.
     #[inline]
-    pub fn eval(&self, mu: f64) -> f64 {
+    pub fn eval(&self, mu: f64, wl: &SampledWavelengths) -> SampledSpectrum {
+        SampledSpectrum::splat(self.eval_at(mu, wl.lambda[0]))
+    }
+
+    /// Density (sr⁻¹) at scattering cosine `mu` and wavelength `lambda_nm`.
+    #[inline]
+    pub fn eval_at(&self, mu: f64, _lambda_nm: f64) -> f64 {
         match *self {
             PhaseFunction::Isotropic => 0.25 / PI,
             PhaseFunction::Rayleigh => rayleigh::eval(mu),
@@ -75,14 +85,14 @@ impl PhaseFunction {
 
     /// Density w.r.t. solid angle of scattering from travel direction `dir_in` into `dir_out`.
     #[inline]
-    pub fn pdf(&self, dir_in: DVec3, dir_out: DVec3) -> f64 {
-        self.eval(dir_in.dot(dir_out))
+    pub fn pdf(&self, dir_in: DVec3, dir_out: DVec3, lambda_nm: f64) -> f64 {
+        self.eval_at(dir_in.dot(dir_out), lambda_nm)
     }
 
-    /// Samples the scattering cosine from one uniform number: the inverse CDF, so `mu`
-    /// increases with `u`.
+    /// Samples the scattering cosine at wavelength `lambda_nm` from one uniform number: the
+    /// inverse CDF, so `mu` increases with `u`.
     #[inline]
-    pub fn sample_mu(&self, u: f64) -> f64 {
+    pub fn sample_mu(&self, u: f64, _lambda_nm: f64) -> f64 {
         match *self {
             PhaseFunction::Isotropic => 2.0 * u - 1.0,
             PhaseFunction::Rayleigh => rayleigh::sample(u),
@@ -92,11 +102,12 @@ impl PhaseFunction {
         }
     }
 
-    /// Samples a new travel direction after scattering from travel direction `dir_in`.
-    pub fn sample(&self, dir_in: DVec3, u: [f64; 2]) -> PhaseSample {
-        let mu = self.sample_mu(u[0]);
+    /// Samples a new travel direction after scattering from travel direction `dir_in`, with
+    /// the density at `lambda_nm` (the path's hero wavelength).
+    pub fn sample(&self, dir_in: DVec3, u: [f64; 2], lambda_nm: f64) -> PhaseSample {
+        let mu = self.sample_mu(u[0], lambda_nm);
         let dir = direction_about(dir_in, mu, 2.0 * PI * u[1]);
-        let pdf = self.eval(mu);
+        let pdf = self.eval_at(mu, lambda_nm);
         debug_assert!(pdf > 0.0 && pdf.is_finite(), "phase pdf {pdf} at mu {mu}");
         PhaseSample { dir, mu, pdf }
     }
@@ -136,7 +147,7 @@ mod tests {
     #[test]
     fn phase_functions_are_normalised() {
         for p in all() {
-            let total = 2.0 * PI * integrate(|mu| p.eval(mu), -1.0, 1.0, 1e-12, 0.0);
+            let total = 2.0 * PI * integrate(|mu| p.eval_at(mu, 550.0), -1.0, 1.0, 1e-12, 0.0);
             assert!((total - 1.0).abs() < 1e-9, "{p:?}: ∫ = {total}");
         }
     }
@@ -144,7 +155,7 @@ mod tests {
     #[test]
     fn mean_cosines_match_quadrature() {
         for p in all() {
-            let m = 2.0 * PI * integrate(|mu| mu * p.eval(mu), -1.0, 1.0, 1e-12, 0.0);
+            let m = 2.0 * PI * integrate(|mu| mu * p.eval_at(mu, 550.0), -1.0, 1.0, 1e-12, 0.0);
             assert!(
                 (m - p.mean_cosine()).abs() < 1e-9,
                 "{p:?}: <mu> = {m}, documented {}",
@@ -167,15 +178,15 @@ mod tests {
             let mut s = Stream::new(5, k as u64, 17);
             let samples: Vec<[f64; 2]> = (0..200_000)
                 .map(|_| {
-                    let smp = p.sample(dir_in, s.uniform2());
-                    assert!((smp.pdf - p.pdf(dir_in, smp.dir)).abs() <= 1e-9 * smp.pdf, "{p:?}");
+                    let smp = p.sample(dir_in, s.uniform2(), 550.0);
+                    assert!((smp.pdf - p.pdf(dir_in, smp.dir, 550.0)).abs() <= 1e-9 * smp.pdf, "{p:?}");
                     let l = frame.to_local(smp.dir);
                     [l.z.clamp(-1.0, 1.0), l.y.atan2(l.x)]
                 })
                 .collect();
             Chi2::new([-1.0, 1.0], [-PI, PI], 41, 11).assert_fits(
                 &samples,
-                |mu, _| p.eval(mu),
+                |mu, _| p.eval_at(mu, 550.0),
                 alpha,
                 &format!("{p:?}"),
             );
@@ -187,7 +198,7 @@ mod tests {
         for p in all() {
             let mut prev = -1.0;
             for i in 0..=1000 {
-                let mu = p.sample_mu(i as f64 / 1000.0 * (1.0 - 1e-12));
+                let mu = p.sample_mu(i as f64 / 1000.0 * (1.0 - 1e-12), 550.0);
                 assert!((-1.0..=1.0).contains(&mu) && mu >= prev - 1e-12, "{p:?} at {i}: {mu}");
                 prev = mu;
             }

@@ -3,7 +3,7 @@
 
 use crate::atmosphere::{DensityProfile, SpectralCoefficient};
 use crate::distance::DistanceSamplerKind;
-use crate::integrator::HeroMis;
+use crate::integrator::{HeroMis, IntegratorKind};
 use crate::light::{Irradiance, SUN_ANGULAR_RADIUS_RAD};
 use crate::phase::PhaseFunction;
 use serde::{Deserialize, Serialize};
@@ -110,16 +110,6 @@ pub struct AtmosphereSection {
 pub enum Preset {
     /// US Standard Atmosphere 1976 air in three exponential layers, ozone, aerosols.
     Full,
-}
-
-/// Which light transport to compute.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum IntegratorKind {
-    /// Single scattering with NEE of the star (the paper's Fig. 1–7, 10).
-    Single,
-    /// Path-traced multiple scattering with NEE on every segment (Fig. 8, 9).
-    Multiple,
 }
 
 /// `[[atmosphere.constituent]]`

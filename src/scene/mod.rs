@@ -11,9 +11,14 @@ pub use file::*;
 pub use overrides::apply_override;
 
 use crate::atmosphere::{Atmosphere, Constituent};
+use crate::camera::{Camera, Projection};
 use crate::distance::DistanceSamplerKind;
-use crate::integrator::HeroMis;
-use crate::light::Star;
+use crate::film::{Film, PixelStats};
+use crate::ground::{Ground, SphereGround};
+use crate::integrator::{Integrator, IntegratorKind, MultipleScattering, SingleScattering};
+use crate::light::{Light, Star};
+use crate::math::DVec3;
+use crate::world::World;
 use std::fmt;
 use std::path::Path;
 
@@ -33,19 +38,42 @@ pub const DEFAULT_SCENE: &str = include_str!("../../scenes/fig1.toml");
 /// The name under which the built-in scene is reported.
 pub const DEFAULT_SCENE_NAME: &str = "<built-in fig1>";
 
-/// A scene ready to render.
+/// Most memory the film of one render may take (bytes): the statistics of every pixel and
+/// layer, plus the image buffers written at the end.
+pub const FILM_MEMORY_BUDGET: u64 = 8 << 30;
+
+/// Bytes a film and its output images take per pixel (total and, if layered, three layers of
+/// running statistics; EXR and PNG buffers).
+pub fn film_bytes_per_pixel(layered: bool) -> u64 {
+    let stats = std::mem::size_of::<PixelStats>() as u64 * if layered { 4 } else { 1 };
+    let channels = if layered { 16 } else { 7 };
+    stats + 4 * channels + 3
+}
+
+/// The render settings that are not part of the world, the camera or the integrator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderSettings {
+    pub spp: u32,
+    pub seed: u64,
+    /// Render this one wavelength (nm) instead of the visible spectrum.
+    pub wavelength_nm: Option<f64>,
+    /// PNG exposure offset (EV).
+    pub exposure_ev: f64,
+}
+
+/// A scene ready to render: the runtime objects built from a scene file. Everything below
+/// `scene` (integrators, camera, film, render loop, probe, studies) sees these, never the
+/// file's schema, which stays private here (for metadata and rebuilding with other settings).
 #[derive(Clone, Debug)]
 pub struct Scene {
     /// Where it came from (file path or the built-in name), for messages and metadata.
     pub source: String,
-    /// The scene as parsed (after overrides), for metadata and re-serialisation.
-    pub file: SceneFile,
-    pub atmosphere: Atmosphere,
-    pub star: Star,
-    /// Radius of the shadow cylinder (m): the planet radius plus its lowest elevation.
-    pub shadow_radius: f64,
-    pub sampler: DistanceSamplerKind,
-    pub mis: HeroMis,
+    pub world: World,
+    pub camera: Camera,
+    pub integrator: Integrator,
+    pub render: RenderSettings,
+    /// The scene as parsed (after overrides).
+    file: SceneFile,
 }
 
 impl Scene {
@@ -78,7 +106,8 @@ impl Scene {
 
     /// Validates a parsed scene and builds the runtime objects.
     pub fn build(source: &str, file: SceneFile) -> Result<Scene, SceneError> {
-        file.validate().map_err(|e| SceneError(format!("{source}: {e}")))?;
+        let err = |e: String| SceneError(format!("{source}: {e}"));
+        file.validate().map_err(err)?;
         let r = file.planet.radius_m;
         let mut constituents = match file.atmosphere.preset {
             Some(Preset::Full) => preset::full_constituents(&file.atmosphere),
@@ -99,31 +128,138 @@ impl Scene {
         atmosphere
             .validate()
             .map_err(|e| SceneError(format!("{source}: atmosphere: {e}")))?;
+        let ground = Ground::Sphere(SphereGround {
+            radius: r,
+            lowest_elevation: file.planet.lowest_elevation_m,
+            albedo: file.ground_albedo(),
+        });
         let star = Star::new(
             file.star.elevation_deg,
             file.star.azimuth_deg,
             file.star.angular_radius_deg.to_radians(),
             file.star.irradiance,
         );
+        let world = World::new(atmosphere, ground, vec![Light::DistantDisk(star)]).map_err(err)?;
+
+        let c = &file.camera;
+        let heading_deg = file.star.azimuth_deg + c.heading_deg;
+        let projection = match c.kind {
+            CameraKind::Equirectangular => Projection::Equirectangular { heading_deg },
+            CameraKind::Fisheye => Projection::Fisheye { heading_deg },
+            CameraKind::Pinhole => Projection::Pinhole {
+                heading_deg,
+                pitch_deg: c.pitch_deg,
+                fov_deg: c.fov_deg,
+            },
+        };
+        let camera = Camera {
+            position: DVec3::new(0.0, 0.0, r + c.altitude_m),
+            width: c.width,
+            height: c.height,
+            projection,
+        };
+
+        let rs = &file.render;
+        let integrator = match rs.integrator {
+            IntegratorKind::Single => Integrator::Single(SingleScattering {
+                sampler: rs.sampler,
+                mis: rs.mis,
+            }),
+            IntegratorKind::Multiple => Integrator::Multiple(MultipleScattering {
+                sampler: rs.sampler,
+                mis: rs.mis,
+                max_depth: rs.max_depth,
+                light_mis: rs.light_mis,
+            }),
+        };
+        // The film must fit in memory (and its pixel count in the index types).
+        let pixels = c.width as u64 * c.height as u64;
+        let per_pixel = film_bytes_per_pixel(integrator.has_layers());
+        if pixels.saturating_mul(per_pixel) > FILM_MEMORY_BUDGET {
+            return Err(err(format!(
+                "camera.width × camera.height = {} × {} = {pixels} pixels: the film would need {:.1} GiB, \
+                 at most {} GiB are allowed (about {} pixels)",
+                c.width,
+                c.height,
+                (pixels * per_pixel) as f64 / (1u64 << 30) as f64,
+                FILM_MEMORY_BUDGET >> 30,
+                FILM_MEMORY_BUDGET / per_pixel
+            )));
+        }
         Ok(Scene {
             source: source.to_string(),
-            shadow_radius: r + file.planet.lowest_elevation_m,
-            sampler: file.render.sampler,
-            mis: file.render.mis,
-            atmosphere,
-            star,
+            world,
+            camera,
+            integrator,
+            render: RenderSettings {
+                spp: rs.spp,
+                seed: rs.seed,
+                wavelength_nm: rs.wavelength_nm,
+                exposure_ev: rs.exposure_ev,
+            },
             file,
         })
     }
 
+    /// This scene rebuilt after `edit` changes its parsed file (validated again).
+    fn rebuilt(&self, edit: impl FnOnce(&mut SceneFile)) -> Result<Scene, SceneError> {
+        let mut file = self.file.clone();
+        edit(&mut file);
+        Scene::build(&self.source, file)
+    }
+
+    /// The same scene with another distance sampler.
+    pub fn with_sampler(&self, sampler: DistanceSamplerKind) -> Scene {
+        self.rebuilt(|f| f.render.sampler = sampler)
+            .expect("a valid scene stays valid with another sampler")
+    }
+
+    /// The same scene with another seed and sample count (`spp` ≥ 1).
+    pub fn with_seed_and_spp(&self, seed: u64, spp: u32) -> Scene {
+        self.rebuilt(|f| {
+            f.render.seed = seed;
+            f.render.spp = spp.max(1);
+        })
+        .expect("a valid scene stays valid with another seed")
+    }
+
+    /// The scene as TOML (after overrides), for metadata.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(&self.file).unwrap_or_default()
+    }
+
+    /// A key for the physical content of the scene (everything but the sampler, spp, seed,
+    /// hero weighting and exposure), for caching references.
+    pub fn reference_key(&self) -> String {
+        let mut f = self.file.clone();
+        f.render.sampler = DistanceSamplerKind::ShadowAware;
+        f.render.spp = 1;
+        f.render.seed = 0;
+        f.render.exposure_ev = 0.0;
+        f.render.mis = crate::integrator::HeroMis::Balance;
+        toml::to_string(&f).unwrap_or_default()
+    }
+
+    /// An empty film for this scene: its size, wavelengths and (for multiple scattering) layers.
+    pub fn film(&self) -> Film {
+        Film::new(self.camera.width, self.camera.height)
+            .with_wavelength(self.render.wavelength_nm)
+            .with_layers(self.integrator.has_layers())
+    }
+
+    /// The first (today: only) light, for reports and the reference.
+    pub fn star(&self) -> &Light {
+        &self.world.lights()[0]
+    }
+
     /// Camera position: on the `+z` axis at the camera altitude.
-    pub fn camera_position(&self) -> crate::math::DVec3 {
-        crate::math::DVec3::new(0.0, 0.0, self.atmosphere.planet_radius + self.file.camera.altitude_m)
+    pub fn camera_position(&self) -> DVec3 {
+        self.camera.position
     }
 
     /// Unit view direction at `elevation_deg` above the camera's horizon and `azimuth_deg`
     /// relative to the star's azimuth (0 = towards the star).
-    pub fn view_direction(&self, elevation_deg: f64, azimuth_deg: f64) -> crate::math::DVec3 {
+    pub fn view_direction(&self, elevation_deg: f64, azimuth_deg: f64) -> DVec3 {
         crate::light::star::direction_from_elevation_azimuth(elevation_deg, self.file.star.azimuth_deg + azimuth_deg)
     }
 }

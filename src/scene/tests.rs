@@ -3,16 +3,16 @@ use super::*;
 #[test]
 fn default_scene_loads() {
     let s = Scene::load(None, &[]).unwrap();
-    assert_eq!(s.atmosphere.constituents.len(), 2);
-    assert_eq!(s.sampler, DistanceSamplerKind::ShadowAware);
-    assert!((s.star.dir.z - (-5.711f64).to_radians().sin()).abs() < 1e-12);
-    assert!((s.star.angular_radius - 4.65e-3).abs() < 1e-7);
+    assert_eq!(s.world.atmosphere.constituents.len(), 2);
+    assert_eq!(s.integrator.sampler(), DistanceSamplerKind::ShadowAware);
+    assert!((s.star().direction().z - (-5.711f64).to_radians().sin()).abs() < 1e-12);
+    assert!((s.star().angular_radius() - 4.65e-3).abs() < 1e-7);
 }
 
 #[test]
 fn overrides_change_values_and_are_validated() {
     let s = Scene::load(None, &["star.elevation_deg=-12".into(), "render.sampler=nds".into()]).unwrap();
-    assert_eq!(s.sampler, DistanceSamplerKind::Nds);
+    assert_eq!(s.integrator.sampler(), DistanceSamplerKind::Nds);
     assert!((s.file.star.elevation_deg + 12.0).abs() < 1e-12);
     let e = Scene::load(None, &["star.elevation_deg=120".into()]).unwrap_err().0;
     assert!(

@@ -31,11 +31,8 @@ pub struct CompareEntry {
 
 /// Renders `scene` with `kind` for about `budget` seconds.
 pub fn render_for(scene: &Scene, kind: DistanceSamplerKind, budget: f64) -> (Film, u32, f64) {
-    let mut s = scene.clone();
-    s.sampler = kind;
-    s.file.render.sampler = kind;
-    let c = &s.file.camera;
-    let mut film = Film::new(c.width, c.height);
+    let s = scene.with_sampler(kind);
+    let mut film = s.film();
     let (mut spp, mut seconds) = (0u32, 0.0f64);
     let mut next = 1u32;
     loop {
@@ -64,14 +61,14 @@ pub fn compare(
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     // A long-render reference (multiple scattering) gets about four budgets' worth of samples.
     let long_spp = {
-        let mut probe = Film::new(scene.file.camera.width, scene.file.camera.height);
+        let mut probe = scene.film();
         let start = Instant::now();
         render_samples(scene, &mut probe, 0, 1, None);
         ((4.0 * budget / start.elapsed().as_secs_f64().max(1e-6)) as u32).clamp(16, 1 << 16)
     };
     let (reference_img, _) = load_or_compute(scene, dir, reference, long_spp)?;
-    let (w, h) = (scene.file.camera.width, scene.file.camera.height);
-    let scale = exposure(&reference_img, scene.file.render.exposure_ev);
+    let (w, h) = scene.camera.resolution();
+    let scale = exposure(&reference_img, scene.render.exposure_ev);
     let mut panels = vec![("reference".to_string(), to_srgb8(&reference_img, scale))];
     let mut entries = Vec::new();
     for &kind in samplers {

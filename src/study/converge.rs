@@ -11,7 +11,6 @@
 use super::plot::{Panel, Series, loglog_svg, svg_to_png, write_text};
 use super::{image_errors, reference_image::load_or_compute};
 use crate::distance::DistanceSamplerKind;
-use crate::film::Film;
 use crate::render::render_samples;
 use crate::scene::Scene;
 use serde::Serialize;
@@ -104,15 +103,13 @@ pub fn converge(
     let t0 = Instant::now();
     let (reference_img, computed) = load_or_compute(scene, dir, reference, 8 * max_spp)?;
     let reference_seconds = if computed { t0.elapsed().as_secs_f64() } else { 0.0 };
-    let (w, h) = (scene.file.camera.width, scene.file.camera.height);
+    let (w, h) = scene.camera.resolution();
 
     let mut records: Vec<PassRecord> = Vec::new();
     let mut fireflies = Vec::new();
     for &kind in samplers {
-        let mut s = scene.clone();
-        s.sampler = kind;
-        s.file.render.sampler = kind;
-        let mut film = Film::new(w, h);
+        let s = scene.with_sampler(kind);
+        let mut film = s.film();
         let (mut prev, mut seconds) = (0u32, 0.0);
         for spp in pass_schedule(max_spp) {
             let start = Instant::now();

@@ -11,7 +11,6 @@
 //! by the physical part of the scene.
 
 use super::super::film::exr_io::{read_exr_channels, read_exr_metadata, write_exr};
-use crate::camera::Camera;
 use crate::film::{Film, PixelStats};
 use crate::integrator::reference::{DiskRule, reference_single_spectrum};
 use crate::math::quadrature::gauss_legendre;
@@ -28,9 +27,9 @@ const DISK: DiskRule = DiskRule::Disk {
 
 /// The reference image (row-major linear sRGB).
 pub fn reference_image(scene: &Scene) -> Vec<[f64; 3]> {
-    let cam = Camera::from_scene(scene);
+    let cam = &scene.camera;
     let (w, h) = cam.resolution();
-    let mono = scene.file.render.wavelength_nm;
+    let mono = scene.render.wavelength_nm;
     let nodes: Vec<f64> = match mono {
         Some(l) => vec![l],
         None => (0..48).map(|i| 360.0 + 10.0 * i as f64).collect(),
@@ -45,7 +44,7 @@ pub fn reference_image(scene: &Scene) -> Vec<[f64; 3]> {
                 for b in 0..2 {
                     let u = [0.5 * (gx[a] + 1.0), 0.5 * (gx[b] + 1.0)];
                     if let Some(ray) = cam.generate_ray(px, py, u) {
-                        let v = reference_single_spectrum(scene, &ray, &nodes, DISK);
+                        let v = reference_single_spectrum(&scene.world, scene.star(), &ray, &nodes, DISK);
                         for k in 0..nodes.len() {
                             g[k] += 0.25 * gw[a] * gw[b] * v[k];
                         }
@@ -54,7 +53,7 @@ pub fn reference_image(scene: &Scene) -> Vec<[f64; 3]> {
             }
             match mono {
                 Some(l) => {
-                    let v = g[0] * scene.star.irradiance.eval(l);
+                    let v = g[0] * scene.star().irradiance(l);
                     [v, v, v]
                 }
                 None => spectrum_to_rgb(scene, &nodes, &g),
@@ -80,7 +79,7 @@ fn spectrum_to_rgb(scene: &Scene, nodes: &[f64], g: &[f64]) -> [f64; 3] {
             a * (1.0 - f) + b * f
         };
         let w = if i == 0 || i == n { 0.5 * step } else { step };
-        let e = scene.star.irradiance.eval(l);
+        let e = scene.star().irradiance(l);
         let cmf = cie_xyz(l);
         for c in 0..3 {
             xyz[c] += w * e * gl * cmf[c];
@@ -91,23 +90,10 @@ fn spectrum_to_rgb(scene: &Scene, nodes: &[f64], g: &[f64]) -> [f64; 3] {
 
 /// A long shadow-aware render with a seed independent of the studied renders'.
 pub fn long_render(scene: &Scene, spp: u32) -> Vec<[f64; 3]> {
-    let mut s = scene.clone();
-    s.sampler = crate::distance::DistanceSamplerKind::ShadowAware;
-    s.file.render.seed = scene.file.render.seed.wrapping_add(0x0005_eed0_f4ef);
-    s.file.render.spp = spp.max(1);
+    let s = scene
+        .with_sampler(crate::distance::DistanceSamplerKind::ShadowAware)
+        .with_seed_and_spp(scene.render.seed.wrapping_add(0x0005_eed0_f4ef), spp);
     crate::render::render(&s, None).rgb()
-}
-
-/// A key for the physical content of a scene (everything but the sampler, spp, seed and
-/// exposure), stored with the cached reference.
-pub fn reference_key(scene: &Scene) -> String {
-    let mut f = scene.file.clone();
-    f.render.sampler = crate::distance::DistanceSamplerKind::ShadowAware;
-    f.render.spp = 1;
-    f.render.seed = 0;
-    f.render.exposure_ev = 0.0;
-    f.render.mis = crate::integrator::HeroMis::Balance;
-    toml::to_string(&f).unwrap_or_default()
 }
 
 /// Loads the reference from `explicit` (any EXR of the right size with R, G, B), or from
@@ -122,10 +108,10 @@ pub fn load_or_compute(
     explicit: Option<&Path>,
     long_render_spp: u32,
 ) -> Result<(Vec<[f64; 3]>, bool), String> {
-    let (w, h) = (scene.file.camera.width, scene.file.camera.height);
+    let (w, h) = scene.camera.resolution();
     let read = |p: &Path| -> Result<Vec<[f64; 3]>, String> {
         let ch = read_exr_channels(p, &["R", "G", "B"])?;
-        if ch[0].len() != (w * h) as usize {
+        if ch[0].len() != scene.camera.pixel_count() {
             return Err(format!(
                 "{}: reference has {} pixels, the scene renders {w}x{h}",
                 p.display(),
@@ -140,8 +126,8 @@ pub fn load_or_compute(
         return Ok((read(p)?, false));
     }
     let cached = dir.join("reference.exr");
-    let multiple = scene.file.render.integrator == crate::scene::IntegratorKind::Multiple;
-    let mut key = reference_key(scene);
+    let multiple = matches!(scene.integrator, crate::integrator::Integrator::Multiple(_));
+    let mut key = scene.reference_key();
     if multiple {
         key.push_str(&format!("\n# long render, {long_render_spp} spp"));
     }

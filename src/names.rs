@@ -1,0 +1,80 @@
+//! Names of the enum-valued settings, derived from the enums themselves: [`named_enum!`]
+//! gives an enum its list of variants (`ALL`), each variant's scene-file / CLI name, a parser
+//! whose error lists every allowed name, and `Display`. The names are the ones serde uses for
+//! the scene file (`rename_all = "kebab-case"`); a test checks they agree.
+
+/// Implements `ALL`, `name`, `parse`, `allowed` and `Display` for a fieldless enum.
+#[macro_export]
+macro_rules! named_enum {
+    ($ty:ty, $what:literal, [$($variant:ident => $name:literal),+ $(,)?]) => {
+        impl $ty {
+            /// Every variant, in documentation order.
+            pub const ALL: &'static [$ty] = &[$(<$ty>::$variant),+];
+
+            /// The name used in scene files and on the command line.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(<$ty>::$variant => $name),+
+                }
+            }
+
+            /// The allowed names, quoted and comma-separated.
+            pub fn allowed() -> String {
+                Self::ALL.iter().map(|k| format!("\"{}\"", k.name())).collect::<Vec<_>>().join(", ")
+            }
+
+            /// Parses a name; the error lists the allowed ones.
+            pub fn parse(name: &str) -> Result<Self, String> {
+                Self::ALL
+                    .iter()
+                    .copied()
+                    .find(|k| k.name() == name)
+                    .ok_or_else(|| format!("unknown {} {name:?}: allowed are {}", $what, Self::allowed()))
+            }
+        }
+
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+    };
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::distance::DistanceSamplerKind;
+    use crate::integrator::{HeroMis, IntegratorKind};
+    use serde::Serialize;
+
+    /// The name serde writes for a unit variant.
+    fn serde_name<T: Serialize>(v: T) -> String {
+        #[derive(Serialize)]
+        struct W<T> {
+            v: T,
+        }
+        let s = toml::to_string(&W { v }).unwrap();
+        s.trim().trim_start_matches("v = ").trim_matches('"').to_string()
+    }
+
+    #[test]
+    fn names_agree_with_the_scene_file_and_parse_back() {
+        for &k in DistanceSamplerKind::ALL {
+            assert_eq!(serde_name(k), k.name());
+            assert_eq!(DistanceSamplerKind::parse(k.name()), Ok(k));
+        }
+        for &k in IntegratorKind::ALL {
+            assert_eq!(serde_name(k), k.name());
+            assert_eq!(IntegratorKind::parse(k.name()), Ok(k));
+        }
+        for &k in HeroMis::ALL {
+            assert_eq!(serde_name(k), k.name());
+        }
+        let e = DistanceSamplerKind::parse("magic").unwrap_err();
+        assert_eq!(
+            e,
+            "unknown sampler \"magic\": allowed are \"free-flight\", \"nds\", \"shadow-aware\""
+        );
+        assert_eq!(DistanceSamplerKind::ALL.len(), 3);
+    }
+}
