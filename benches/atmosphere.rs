@@ -31,14 +31,17 @@ fn bench(c: &mut Criterion) {
     let k = atm.coefficients(&wl);
     let dir = DVec3::new(0.995, 0.0, 0.0998).normalize();
     let ray = Ray::new(DVec3::new(0.0, 0.0, atm.planet_radius + 10.0), dir);
-    let iv = atm.interval(&ray).unwrap();
+    // The ray leaves through the top: its segment ends where it exits the top sphere.
+    let (r0, mu0) = ray.origin_radius_mu();
+    let (t_in, t_out) = atm.shell_interval_r_mu(r0, mu0).unwrap();
+    let iv = (t_in.max(0.0), t_out);
     c.bench_function("optical_depth_segment_4_wavelengths", |b| {
-        b.iter(|| atm.optical_depth(black_box(&ray), black_box(iv.t0), black_box(iv.t1), &k))
+        b.iter(|| atm.optical_depth(black_box(&ray), black_box(iv.0), black_box(iv.1), &k))
     });
     let w: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|i| if i < k.count { k.sigma_t[i][0] } else { 0.0 });
-    let total = atm.optical_depth(&ray, iv.t0, iv.t1, &k)[0];
+    let total = atm.optical_depth(&ray, iv.0, iv.1, &k)[0];
     c.bench_function("invert_optical_depth", |b| {
-        b.iter(|| atm.invert(black_box(&ray), iv.t0, iv.t1, black_box(0.37 * total), &w))
+        b.iter(|| atm.invert(black_box(&ray), iv.0, iv.1, black_box(0.37 * total), &w))
     });
 }
 

@@ -3,9 +3,8 @@
 //! camera rays of a 64×64 image (so all shadow cases are mixed as in a render).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use dusk::camera::Camera;
 use dusk::distance::DistanceSamplerKind;
-use dusk::integrator::PathSpectra;
+use dusk::integrator::{Integrator, PathSpectra};
 use dusk::integrator::single::single_scattering;
 use dusk::sampling::Stream;
 use dusk::scene::Scene;
@@ -25,7 +24,10 @@ fn bench(c: &mut Criterion) {
             ],
         )
         .unwrap();
-        let cam = Camera::from_scene(&scene);
+        let cam = scene.camera;
+        let Integrator::Single(settings) = scene.integrator else {
+            panic!("fig5 is a single-scattering scene")
+        };
         let rays: Vec<_> = (0..64 * 64)
             .filter_map(|i| cam.generate_ray(i % 64, i / 64, [0.5, 0.5]))
             .collect();
@@ -36,8 +38,8 @@ fn bench(c: &mut Criterion) {
                 let mut st = Stream::new(i, 0, 1);
                 let ray = &rays[(i as usize * 7919) % rays.len()];
                 let wl = SampledWavelengths::sample_visible(st.uniform());
-                let ps = PathSpectra::new(&scene, wl);
-                black_box(single_scattering(&scene, black_box(ray), &ps, &mut st))
+                let ps = PathSpectra::new(&scene.world, wl);
+                black_box(single_scattering(&scene.world, &settings, black_box(ray), &ps, &mut st))
             })
         });
     }

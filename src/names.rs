@@ -9,7 +9,7 @@ macro_rules! named_enum {
     ($ty:ty, $what:literal, [$($variant:ident => $name:literal),+ $(,)?]) => {
         impl $ty {
             /// Every variant, in documentation order.
-            pub const ALL: &'static [$ty] = &[$(<$ty>::$variant),+];
+            pub const ALL: [$ty; [$($name),+].len()] = [$(<$ty>::$variant),+];
 
             /// The name used in scene files and on the command line.
             pub fn name(self) -> &'static str {
@@ -26,8 +26,7 @@ macro_rules! named_enum {
             /// Parses a name; the error lists the allowed ones.
             pub fn parse(name: &str) -> Result<Self, String> {
                 Self::ALL
-                    .iter()
-                    .copied()
+                    .into_iter()
                     .find(|k| k.name() == name)
                     .ok_or_else(|| format!("unknown {} {name:?}: allowed are {}", $what, Self::allowed()))
             }
@@ -59,15 +58,15 @@ mod tests {
 
     #[test]
     fn names_agree_with_the_scene_file_and_parse_back() {
-        for &k in DistanceSamplerKind::ALL {
+        for k in DistanceSamplerKind::ALL {
             assert_eq!(serde_name(k), k.name());
             assert_eq!(DistanceSamplerKind::parse(k.name()), Ok(k));
         }
-        for &k in IntegratorKind::ALL {
+        for k in IntegratorKind::ALL {
             assert_eq!(serde_name(k), k.name());
             assert_eq!(IntegratorKind::parse(k.name()), Ok(k));
         }
-        for &k in HeroMis::ALL {
+        for k in HeroMis::ALL {
             assert_eq!(serde_name(k), k.name());
         }
         let e = DistanceSamplerKind::parse("magic").unwrap_err();

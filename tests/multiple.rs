@@ -53,7 +53,7 @@ fn depth_one_equals_single_scattering() {
     }
 }
 
-fn slab_scene(phase: &str, ssa: f64, tau: f64, sza: f64, camera_alt: f64) -> Scene {
+fn slab_scene(phase: &str, ssa: f64, tau: f64, sza: f64, camera_alt: f64, seed: u64) -> Scene {
     let top = 10_000.0;
     let text = format!(
         r#"
@@ -83,7 +83,7 @@ wavelength_nm = 550.0
         s = ssa * tau / top,
         a = (1.0 - ssa) * tau / top,
     );
-    Scene::from_str("slab.toml", &text, &[]).unwrap()
+    Scene::from_str("slab.toml", &text, &[format!("render.seed={seed}")]).unwrap()
 }
 
 /// The plane-parallel limit (planet radius 6.371e9 m, a 10 km homogeneous slab over a black
@@ -108,9 +108,8 @@ fn plane_parallel_slab_matches_disort() {
             f[8].parse().unwrap(),
         );
         let alt = if camera == "ground" { 1.0 } else { 20_000.0 };
-        let mut s = slab_scene(phase, ssa, tau, sza, alt);
         // A seed per case, so the cases' Monte Carlo errors are independent.
-        s.file.render.seed = n as u64 + 1;
+        let s = slab_scene(phase, ssa, tau, sza, alt, n as u64 + 1);
         let r = probe(&s, el, az, 550.0, 200_000);
         let err = (r.radiance - want).abs();
         eprintln!(

@@ -1,7 +1,6 @@
 //! Library-level render tests: every scene in `scenes/` renders; pixel means agree with the
 //! deterministic reference; EXR round trip.
 
-use dusk::camera::Camera;
 use dusk::film::exr_io::{read_exr_channels, write_exr};
 use dusk::integrator::reference::{DiskRule, reference_single};
 use dusk::math::quadrature::gauss_legendre;
@@ -58,7 +57,7 @@ fn pixel_means_agree_with_the_reference() {
     )
     .unwrap();
     let film = render(&s, None);
-    let cam = Camera::from_scene(&s);
+    let cam = s.camera;
     let (x, w) = gauss_legendre(2);
     let mut z2 = 0.0;
     for py in 0..3 {
@@ -69,7 +68,7 @@ fn pixel_means_agree_with_the_reference() {
                     let ray = cam
                         .generate_ray(px, py, [0.5 * (x[i] + 1.0), 0.5 * (x[j] + 1.0)])
                         .unwrap();
-                    reference += 0.25 * w[i] * w[j] * reference_single(&s, &ray, 500.0, DiskRule::default());
+                    reference += 0.25 * w[i] * w[j] * reference_single(&s.world, &ray, 500.0, DiskRule::default());
                 }
             }
             let p = film.pixels[(py * 4 + px) as usize];

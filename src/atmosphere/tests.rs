@@ -142,16 +142,16 @@ fn inversion_round_trips_from_1e_minus_8_to_50() {
 fn interval_clips_to_ground_and_top() {
     let atm = earthlike(100_000.0);
     let up = Ray::new(DVec3::new(0.0, 0.0, R + 10.0), DVec3::Z);
-    let iv = atm.interval(&up).unwrap();
+    let iv = interval(&atm, &up).unwrap();
     assert!((iv.t0 - 0.0).abs() < 1e-9 && (iv.t1 - 99_990.0).abs() < 1e-6 && !iv.hits_ground);
     let down = Ray::new(DVec3::new(0.0, 0.0, R + 10.0), -DVec3::Z);
-    let iv = atm.interval(&down).unwrap();
+    let iv = interval(&atm, &down).unwrap();
     assert!((iv.t1 - 10.0).abs() < 1e-6 && iv.hits_ground);
     let space = Ray::new(DVec3::new(0.0, 0.0, R + 400_000.0), -DVec3::Z);
-    let iv = atm.interval(&space).unwrap();
+    let iv = interval(&atm, &space).unwrap();
     assert!((iv.t0 - 300_000.0).abs() < 1e-6 && (iv.t1 - 400_000.0).abs() < 1e-6 && iv.hits_ground);
     let away = Ray::new(DVec3::new(0.0, 0.0, R + 400_000.0), DVec3::Z);
-    assert!(atm.interval(&away).is_none());
+    assert!(interval(&atm, &away).is_none());
 }
 
 fn random_ray() -> impl Strategy<Value = (f64, DVec3)> {
@@ -168,7 +168,7 @@ proptest! {
         let atm = earthlike(3_000_000.0);
         let ray = Ray::new(DVec3::new(0.0, 0.0, r0), dir);
         let k = atm.coefficients(&SampledWavelengths::sample_visible(u));
-        if let Some(iv) = atm.interval(&ray) {
+        if let Some(iv) = interval(&atm, &ray) {
             let tm = iv.t0 + split * (iv.t1 - iv.t0);
             let whole = atm.optical_depth(&ray, iv.t0, iv.t1, &k);
             let a = atm.optical_depth(&ray, iv.t0, tm, &k);
@@ -189,4 +189,17 @@ proptest! {
             }
         }
     }
+}
+
+/// The interval of `ray` in a world of this atmosphere over a spherical ground at its datum.
+fn interval(atm: &Atmosphere, ray: &Ray) -> Option<AtmosphereInterval> {
+    use crate::ground::{Ground, SphereGround};
+    use crate::light::{Irradiance, Light, Star};
+    let ground = Ground::Sphere(SphereGround {
+        radius: atm.planet_radius,
+        lowest_elevation: 0.0,
+        albedo: 0.0,
+    });
+    let light = Light::DistantDisk(Star::new(0.0, 0.0, 0.01, Irradiance::Unit));
+    crate::world::World::new(atm.clone(), ground, vec![light]).unwrap().interval(ray)
 }

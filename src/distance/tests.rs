@@ -16,12 +16,12 @@ fn scene() -> Scene {
 fn rays_by_case(s: &Scene) -> Vec<(ShadowCase, Ray)> {
     let mut out: Vec<(ShadowCase, Ray)> = Vec::new();
     for alt in [1.0, 10_000.0, 400_000.0] {
-        let o = DVec3::new(0.0, 0.0, s.atmosphere.planet_radius + alt);
+        let o = DVec3::new(0.0, 0.0, s.world.atmosphere.planet_radius + alt);
         for el in (-178..=178).map(|e| 0.5 * f64::from(e)) {
             for az in (0..24).map(|i| 15.0 * i as f64) {
                 let ray = Ray::new(o, s.view_direction(el, az));
-                if let Some(iv) = s.atmosphere.interval(&ray) {
-                    let lit = shadow::lit_intervals(&ray, iv.t0, iv.t1, s.star.dir, s.shadow_radius);
+                if let Some(iv) = s.world.interval(&ray) {
+                    let lit = shadow::lit_intervals(&ray, iv.t0, iv.t1, s.star().direction(), s.world.shadow_radius());
                     if !out.iter().any(|(c, _)| *c == lit.case) {
                         out.push((lit.case, ray));
                     }
@@ -54,7 +54,7 @@ fn all_five_cases_occur_on_earth_at_dusk() {
 #[test]
 fn samplers_fit_their_pdf_in_every_case() {
     let s = scene();
-    let atm = &s.atmosphere;
+    let atm = &s.world.atmosphere;
     let wl = SampledWavelengths {
         lambda: [450.0, 550.0, 600.0, 700.0],
         pdf: [1.0; 4],
@@ -63,9 +63,9 @@ fn samplers_fit_their_pdf_in_every_case() {
     let cases = rays_by_case(&s);
     let alpha = sidak_alpha(0.01, cases.len() * 3);
     for (case, ray) in &cases {
-        let iv = atm.interval(ray).unwrap();
+        let iv = s.world.interval(ray).unwrap();
         for kind in DistanceSamplerKind::ALL {
-            let prep = PreparedDistance::new(kind, atm, &k, ray, iv, s.star.dir, s.shadow_radius);
+            let prep = PreparedDistance::new(kind, atm, &k, ray, iv, s.star().direction(), s.world.shadow_radius());
             if *case == ShadowCase::FullyShadowed && kind == DistanceSamplerKind::ShadowAware {
                 assert!(prep.is_empty());
                 assert!(prep.sample(atm, &k, ray, 0.5).is_none());
@@ -102,16 +102,16 @@ fn samplers_fit_their_pdf_in_every_case() {
 #[test]
 fn pdfs_integrate_to_one_or_to_the_collision_probability() {
     let s = scene();
-    let atm = &s.atmosphere;
+    let atm = &s.world.atmosphere;
     let wl = SampledWavelengths {
         lambda: [440.0, 520.0, 610.0, 690.0],
         pdf: [1.0; 4],
     };
     let k = atm.coefficients(&wl);
     for (case, ray) in rays_by_case(&s) {
-        let iv = atm.interval(&ray).unwrap();
+        let iv = s.world.interval(&ray).unwrap();
         for kind in DistanceSamplerKind::ALL {
-            let prep = PreparedDistance::new(kind, atm, &k, &ray, iv, s.star.dir, s.shadow_radius);
+            let prep = PreparedDistance::new(kind, atm, &k, &ray, iv, s.star().direction(), s.world.shadow_radius());
             for j in 0..4 {
                 let total: f64 = prep.lit.intervals[..prep.lit.count]
                     .iter()

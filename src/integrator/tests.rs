@@ -11,7 +11,8 @@ use crate::sampling::Stream;
 use crate::scene::Scene;
 
 /// A line of sight: star elevation, camera altitude, view elevation and azimuth (relative to
-/// the star).
+/// the star). Every line has light: at dusk (5.711° below) and in deep twilight (9° and 12°
+/// below) from the ground, 10 km and 400 km, towards, across and away from the star.
 pub(crate) const LINES: [(f64, f64, f64, f64); 15] = [
     (30.0, 1.0, 5.0, 0.0),
     (30.0, 1.0, 20.0, 90.0),
@@ -20,16 +21,27 @@ pub(crate) const LINES: [(f64, f64, f64, f64); 15] = [
     (-5.711, 1.0, 20.0, 90.0),
     (-5.711, 1.0, 10.0, 180.0),
     (-5.711, 10_000.0, 2.0, 0.0),
-    (-5.711, 10_000.0, -10.0, 0.0),
+    (-5.711, 1.0, 80.0, 180.0),
     (-5.711, 400_000.0, -19.0, 0.0),
     (-5.711, 400_000.0, -40.0, 90.0),
-    (-5.711, 400_000.0, -19.0, 180.0),
+    (-9.0, 1.0, 30.0, 0.0),
     (-12.0, 1.0, 5.0, 0.0),
-    (-12.0, 1.0, 10.0, 180.0),
-    (-12.0, 10_000.0, 0.0, 90.0),
+    (-12.0, 1.0, 2.0, 0.0),
+    (-12.0, 10_000.0, 5.0, 0.0),
     // From 400 km sideways through the limb: lit, shadow, lit (the "inside" case).
     (-5.711, 400_000.0, -19.5, 90.0),
 ];
+
+/// The single-scattering settings of a scene.
+pub(crate) fn single_settings(s: &Scene) -> SingleScattering {
+    match s.integrator {
+        Integrator::Single(x) => x,
+        Integrator::Multiple(m) => SingleScattering {
+            sampler: m.sampler,
+            mis: m.mis,
+        },
+    }
+}
 
 pub(crate) fn line_scene(star_el: f64, cam_alt: f64, extra: &[&str]) -> Scene {
     let mut o = vec![
@@ -47,33 +59,84 @@ pub(crate) fn line_ray(s: &Scene, el: f64, az: f64) -> Ray {
 
 const WL: [f64; 4] = [440.0, 550.0, 610.0, 680.0];
 
-/// Estimates per wavelength over `n` samples. The distance is always drawn with the hero
-/// (slot 0), so, as in rendering, where the set of wavelengths is random and each of its
-/// members is equally likely to be the hero, the fixed set is rotated cyclically from sample
-/// to sample; the balance heuristic is unbiased only over that choice.
-fn samples(s: &Scene, ray: &Ray, n: usize, seed: u64) -> Vec<[f64; 4]> {
-    (0..n)
-        .map(|i| {
-            let rot = i % 4;
-            let lambda = std::array::from_fn(|j| WL[(j + rot) % 4]);
-            let ps = PathSpectra::new(s, SampledWavelengths { lambda, pdf: [1.0; 4] });
-            let mut st = Stream::new(i as u64, 0, seed);
-            let l = single_scattering(s, ray, &ps, &mut st);
-            std::array::from_fn(|j| l[(j + 4 - rot) % 4])
+/// Per-wavelength sums `(Σx, Σx²)` of the estimates with sample indices `from..to`. The
+/// distance is always drawn with the hero (slot 0), so, as in rendering, where the set of
+/// wavelengths is random and each of its members is equally likely to be the hero, the fixed
+/// set is rotated cyclically from sample to sample; the balance heuristic is unbiased only over
+/// that choice. Chunks of fixed size on rayon, summed in order: deterministic for any thread
+/// count.
+fn sums(s: &Scene, ray: &Ray, from: usize, to: usize, seed: u64) -> ([f64; 4], [f64; 4]) {
+    use rayon::prelude::*;
+    const CHUNK: usize = 8192;
+    let settings = single_settings(s);
+    let parts: Vec<([f64; 4], [f64; 4])> = (from / CHUNK..to.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let (mut m1, mut m2) = ([0.0; 4], [0.0; 4]);
+            for i in (c * CHUNK).max(from)..((c + 1) * CHUNK).min(to) {
+                let rot = i % 4;
+                let lambda = std::array::from_fn(|j| WL[(j + rot) % 4]);
+                let ps = PathSpectra::new(&s.world, SampledWavelengths { lambda, pdf: [1.0; 4] });
+                let mut st = Stream::new(i as u64, 0, seed);
+                let l = single_scattering(&s.world, &settings, ray, &ps, &mut st);
+                for j in 0..4 {
+                    let x = l[(j + 4 - rot) % 4];
+                    m1[j] += x;
+                    m2[j] += x * x;
+                }
+            }
+            (m1, m2)
         })
-        .collect()
+        .collect();
+    parts.iter().fold(([0.0; 4], [0.0; 4]), |mut acc, p| {
+        for j in 0..4 {
+            acc.0[j] += p.0[j];
+            acc.1[j] += p.1[j];
+        }
+        acc
+    })
+}
+
+/// Mean and standard error per wavelength from sums over `n` samples.
+fn mean_and_stderr(m1: [f64; 4], m2: [f64; 4], n: usize) -> ([f64; 4], [f64; 4]) {
+    let nf = n as f64;
+    let mean: [f64; 4] = std::array::from_fn(|j| m1[j] / nf);
+    let se = std::array::from_fn(|j| ((m2[j] - nf * mean[j] * mean[j]).max(0.0) / (nf - 1.0) / nf).sqrt());
+    (mean, se)
 }
 
 /// Mean and standard error of `n` estimates per wavelength.
 fn estimate(s: &Scene, ray: &Ray, n: usize, seed: u64) -> ([f64; 4], [f64; 4]) {
-    let xs = samples(s, ray, n, seed);
-    let nf = n as f64;
-    let mean: [f64; 4] = std::array::from_fn(|j| xs.iter().map(|x| x[j]).sum::<f64>() / nf);
-    let se = std::array::from_fn(|j| {
-        let var = xs.iter().map(|x| (x[j] - mean[j]).powi(2)).sum::<f64>() / (nf - 1.0);
-        (var / nf).sqrt()
-    });
-    (mean, se)
+    let (m1, m2) = sums(s, ray, 0, n, seed);
+    mean_and_stderr(m1, m2, n)
+}
+
+/// Estimates with at least `min_n` samples, doubling (up to `max_n`) until four standard errors
+/// are at most `rel` of `reference` at every wavelength. Returns the mean, the standard error
+/// and the sample count.
+fn estimate_to(
+    s: &Scene,
+    ray: &Ray,
+    seed: u64,
+    (min_n, max_n): (usize, usize),
+    rel: f64,
+    reference: &[f64; 4],
+) -> ([f64; 4], [f64; 4], usize) {
+    let (mut m1, mut m2) = ([0.0; 4], [0.0; 4]);
+    let (mut done, mut n) = (0, min_n);
+    loop {
+        let (a, b) = sums(s, ray, done, n, seed);
+        for j in 0..4 {
+            m1[j] += a[j];
+            m2[j] += b[j];
+        }
+        done = n;
+        let (mean, se) = mean_and_stderr(m1, m2, n);
+        if n >= max_n || (0..4).all(|j| 4.0 * se[j] <= rel * reference[j]) {
+            return (mean, se, n);
+        }
+        n = (2 * n).min(max_n);
+    }
 }
 
 /// Probability that the scene's distance sampler lands in the truly lit part of the ray (star
@@ -82,13 +145,13 @@ fn lit_hit_probability(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
     use crate::distance::PreparedDistance;
     use crate::distance::shadow::lit_intervals;
     use crate::math::quadrature::integrate;
-    let atm = &s.atmosphere;
-    let ps = PathSpectra::new(s, SampledWavelengths::monochromatic(lambda));
-    let Some(iv) = atm.interval(ray) else {
+    let atm = &s.world.atmosphere;
+    let ps = PathSpectra::new(&s.world, SampledWavelengths::monochromatic(lambda));
+    let Some(iv) = s.world.interval(ray) else {
         return 0.0;
     };
-    let prep = PreparedDistance::new(s.sampler, atm, &ps.k, ray, iv, s.star.dir, s.shadow_radius);
-    let lit = lit_intervals(ray, iv.t0, iv.t1, s.star.dir, atm.planet_radius);
+    let prep = PreparedDistance::new(s.integrator.sampler(), atm, &ps.k, ray, iv, s.star().direction(), s.world.shadow_radius());
+    let lit = lit_intervals(ray, iv.t0, iv.t1, s.star().direction(), atm.planet_radius);
     lit.intervals[..lit.count]
         .iter()
         .map(|&(a, b)| integrate(|t| prep.pdf(atm, &ps.k, ray, t)[0], a, b, 1e-6, 0.0))
@@ -103,22 +166,22 @@ fn estimator_std(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
     use crate::distance::PreparedDistance;
     use crate::distance::shadow::lit_intervals;
     use crate::math::quadrature::integrate;
-    let atm = &s.atmosphere;
-    let ps = PathSpectra::new(s, SampledWavelengths::monochromatic(lambda));
-    let iv = atm.interval(ray).unwrap();
-    let omega = s.star.dir;
-    let prep = PreparedDistance::new(s.sampler, atm, &ps.k, ray, iv, omega, s.shadow_radius);
+    let atm = &s.world.atmosphere;
+    let ps = PathSpectra::new(&s.world, SampledWavelengths::monochromatic(lambda));
+    let iv = s.world.interval(ray).unwrap();
+    let omega = s.star().direction();
+    let prep = PreparedDistance::new(s.integrator.sampler(), atm, &ps.k, ray, iv, omega, s.world.shadow_radius());
     let mu = omega.dot(ray.dir);
     let g = |t: f64| {
         let x = ray.at(t);
         let d = atm.densities(x.length());
         let sc: f64 = (0..ps.k.count)
-            .map(|c| ps.k.sigma_s[c][0] * d[c] * atm.constituents[c].phase.eval(mu))
+            .map(|c| ps.k.sigma_s[c][0] * d[c] * atm.constituents[c].phase.eval_at(mu, lambda))
             .sum();
         let sr = Ray::new(x, omega);
         let top = intersect_sphere(&sr, atm.top_radius).unwrap().1;
         let tau = atm.optical_depth(ray, iv.t0, t, &ps.k)[0] + atm.optical_depth(&sr, 0.0, top, &ps.k)[0];
-        sc * (-tau).exp() * ps.irradiance[0]
+        sc * (-tau).exp() * ps.irradiance[0][0]
     };
     let lit = lit_intervals(ray, iv.t0, iv.t1, omega, atm.planet_radius);
     let (mut m1, mut m2) = (0.0, 0.0);
@@ -129,63 +192,110 @@ fn estimator_std(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
     (m2 - m1 * m1).max(0.0).sqrt()
 }
 
-#[test]
-fn estimators_are_unbiased_on_all_lines_of_sight() {
-    let configs: [(&str, &[&str]); 4] = [
-        ("free-flight", &["render.sampler=free-flight"]),
-        ("nds", &["render.sampler=nds"]),
-        ("shadow-aware", &["render.sampler=shadow-aware"]),
-        (
-            "shadow-aware, hero pdf",
-            &["render.sampler=shadow-aware", "render.mis=hero"],
-        ),
-    ];
+/// The configurations of the unbiasedness tests: name, overrides, and whether it is the
+/// paper's technique (held to a tight tolerance) or a baseline.
+const CONFIGS: [(&str, &[&str], bool); 5] = [
+    ("free-flight", &["render.sampler=free-flight"], false),
+    ("nds", &["render.sampler=nds"], false),
+    ("shadow-aware", &["render.sampler=shadow-aware"], true),
+    (
+        "shadow-aware, hero pdf",
+        &["render.sampler=shadow-aware", "render.mis=hero"],
+        true,
+    ),
+    // The conservative (Everest) cylinder: a larger shadow cylinder than the planet's.
+    (
+        "shadow-aware, conservative cylinder",
+        &["render.sampler=shadow-aware", "planet.lowest_elevation_m=-8848"],
+        true,
+    ),
+];
+
+/// Every technique against the quadrature reference on every line of sight at four
+/// wavelengths: `|mean − ref| < 4σ`. The shadow-aware configurations take at least `min_n`
+/// samples per line, and as many more (doubling) as it takes for 4σ to be at most `rel` of the
+/// reference at every wavelength — which is asserted too, so the test can see a bias of that
+/// size. The baselines get 60 000 samples (their dusk tails are heavy; they are not the
+/// subject here).
+fn unbiased_on_all_lines(rel: f64, (min_n, max_n): (usize, usize)) {
+    let mut report = Vec::new();
     for (li, &(star_el, alt, el, az)) in LINES.iter().enumerate() {
         let base = line_scene(star_el, alt, &[]);
         let ray = line_ray(&base, el, az);
-        let reference = WL.map(|l| reference_single(&base, &ray, l, DiskRule::default()));
-        for (ci, (name, extra)) in configs.iter().enumerate() {
+        let reference = WL.map(|l| reference_single(&base.world, &ray, l, DiskRule::default()));
+        assert!(reference.iter().all(|&r| r > 0.0), "line {li}: no light, {reference:?}");
+        for (ci, (name, extra, paper)) in CONFIGS.iter().enumerate() {
             let s = line_scene(star_el, alt, extra);
-            // The baselines are heavy-tailed at dusk (rare hits of the lit part): more samples.
-            let n = if name.starts_with("shadow-aware") { 6000 } else { 60_000 };
-            let (mean, se) = estimate(&s, &ray, n, (li * 10 + ci) as u64);
-            // Where a technique is expected to reach the lit part of the ray fewer than three
+            let seed = (li * 10 + ci) as u64;
+            let (mean, se, n) = if *paper {
+                estimate_to(&s, &ray, seed, (min_n, max_n), rel, &reference)
+            } else {
+                let (m, e) = estimate(&s, &ray, 60_000, seed);
+                (m, e, 60_000)
+            };
+            // Where a baseline is expected to reach the lit part of the ray fewer than three
             // times in n samples (free flight looking away from the star at dusk), its sample
             // is uninformative: it may be all zeros, with a zero standard error.
-            let rare = n as f64 * lit_hit_probability(&s, &ray, 550.0) < 3.0;
+            let rare = !paper && n as f64 * lit_hit_probability(&s, &ray, 550.0) < 3.0;
             for j in 0..4 {
                 let diff = (mean[j] - reference[j]).abs();
                 let slack = if rare { reference[j] } else { 0.0 };
                 assert!(
-                    diff <= 4.0 * se[j] + 1e-4 * reference[j] + slack + 1e-300,
-                    "{name}, line {li} {:?}, λ = {}: mean {:.6e} ± {:.2e}, reference {:.6e}",
+                    diff <= 4.0 * se[j] + 1e-4 * reference[j] + slack,
+                    "{name}, line {li} {:?}, λ = {}: mean {:.6e} ± {:.2e} ({n} samples), reference {:.6e}",
                     LINES[li],
                     WL[j],
                     mean[j],
                     se[j],
                     reference[j]
                 );
+                if *paper {
+                    assert!(
+                        4.0 * se[j] <= rel * reference[j],
+                        "{name}, line {li}: 4σ = {:.2} % of the value after {n} samples; the test has no power",
+                        400.0 * se[j] / reference[j]
+                    );
+                }
+            }
+            if *paper {
+                report.push(format!(
+                    "{li}:{ci}:{n}:{:.2}%",
+                    400.0 * (0..4).map(|j| se[j] / reference[j]).fold(0.0, f64::max)
+                ));
             }
         }
     }
+    eprintln!("line:config:samples:max 4σ/ref {report:?}");
+}
+
+#[test]
+fn estimators_are_unbiased_on_all_lines_of_sight() {
+    unbiased_on_all_lines(0.015, (200_000, 3_200_000));
+}
+
+/// The same to 0.5 % at 4σ (many minutes on 2 cores): `cargo test --profile ci -- --ignored`.
+#[test]
+#[ignore]
+fn estimators_are_unbiased_on_all_lines_of_sight_to_half_a_percent() {
+    unbiased_on_all_lines(0.005, (1_600_000, 51_200_000));
 }
 
 /// Brute force: midpoint rule along the ray with visibility traced per point against the
 /// sphere, camera transmittance accumulated from the midpoint densities, and star
 /// transmittance by a midpoint sum along the star ray: no Chapman function, no cylinder.
 fn brute_force(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
-    let atm = &s.atmosphere;
+    let atm = &s.world.atmosphere;
     let k = atm.coefficients(&SampledWavelengths::monochromatic(lambda));
     let sig = |x: DVec3| {
         let d = atm.densities(x.length());
         let (mut ss, mut st) = (0.0, 0.0);
         for c in 0..k.count {
-            ss += k.sigma_s[c][0] * d[c] * atm.constituents[c].phase.eval(s.star.dir.dot(ray.dir));
+            ss += k.sigma_s[c][0] * d[c] * atm.constituents[c].phase.eval_at(s.star().direction().dot(ray.dir), lambda);
             st += k.sigma_t[c][0] * d[c];
         }
         (ss, st)
     };
-    let iv = atm.interval(ray).unwrap();
+    let iv = s.world.interval(ray).unwrap();
     let n = 6000;
     let h = (iv.t1 - iv.t0) / n as f64;
     let (mut tau, mut total) = (0.0, 0.0);
@@ -194,7 +304,7 @@ fn brute_force(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
         let (ss, st) = sig(x);
         let tau_mid = tau + 0.5 * st * h;
         tau += st * h;
-        let sray = Ray::new(x, s.star.dir);
+        let sray = Ray::new(x, s.star().direction());
         if matches!(intersect_sphere(&sray, atm.planet_radius), Some((g0, _)) if g0 > 0.0) {
             continue;
         }
@@ -213,7 +323,7 @@ fn reference_agrees_with_brute_force_quadrature() {
         let s = line_scene(star_el, alt, &[]);
         let ray = line_ray(&s, el, az);
         for lambda in [440.0, 680.0] {
-            let r = reference_single(&s, &ray, lambda, DiskRule::Point);
+            let r = reference_single(&s.world, &ray, lambda, DiskRule::Point);
             let b = brute_force(&s, &ray, lambda);
             assert!(
                 (r - b).abs() <= 2e-3 * b.abs() + 1e-12,
@@ -230,9 +340,9 @@ fn reference_disk_rule_has_converged() {
     for &(star_el, alt, el, az) in &[LINES[3], LINES[8], LINES[12]] {
         let s = line_scene(star_el, alt, &[]);
         let ray = line_ray(&s, el, az);
-        let a = reference_single(&s, &ray, 550.0, DiskRule::default());
+        let a = reference_single(&s.world, &ray, 550.0, DiskRule::default());
         let b = reference_single(
-            &s,
+            &s.world,
             &ray,
             550.0,
             DiskRule::Disk {
@@ -315,7 +425,7 @@ fn fully_shadowed_rays_cost_nothing_and_return_zero() {
     let ray = line_ray(&s, -30.0, 180.0);
     let (m, se) = estimate(&s, &ray, 100, 1);
     assert_eq!((m, se), ([0.0; 4], [0.0; 4]));
-    assert_eq!(reference_single(&s, &ray, 550.0, DiskRule::default()), 0.0);
+    assert_eq!(reference_single(&s.world, &ray, 550.0, DiskRule::default()), 0.0);
     let _ = DistanceSamplerKind::ALL;
 }
 
@@ -349,10 +459,11 @@ mod random_geometry {
             let ray = line_ray(&s, el, az);
             for i in 0..8 {
                 let mut st = Stream::new(seed, i, 7);
-                let ps = PathSpectra::new(&s, SampledWavelengths::sample_visible(st.uniform()));
-                let a = single_scattering(&s, &ray, &ps, &mut st);
-                let b = multiple_scattering(&s, &ray, &ps, &mut st);
-                for v in [a, b.total, b.single] {
+                let ps = PathSpectra::new(&s.world, SampledWavelengths::sample_visible(st.uniform()));
+                let a = single_scattering(&s.world, &single_settings(&s), &ray, &ps, &mut st);
+                let m = MultipleScattering { sampler: s.integrator.sampler(), mis: HeroMis::Balance, max_depth: 8, light_mis: true };
+                let b = multiple_scattering(&s.world, &m, &ray, &ps, &mut st);
+                for v in [a, b.total, b.layers.direct, b.layers.single, b.layers.multiple] {
                     prop_assert!(v.is_finite() && v.0.iter().all(|&x| x >= 0.0), "{v:?}");
                 }
             }

@@ -110,7 +110,7 @@ mod tests {
     #[test]
     fn full_preset_matches_its_sources() {
         let s = Scene::from_str("full.toml", "[atmosphere]\npreset = \"full\"\n", &[]).unwrap();
-        let atm = &s.atmosphere;
+        let atm = &s.world.atmosphere;
         assert_eq!(atm.constituents.len(), 5);
         assert!((atm.top_radius - atm.planet_radius - 2_000_000.0).abs() < 1e-6);
         // Air density follows the table at the layer boundaries and in between (within the
@@ -161,7 +161,7 @@ mod tests {
         use crate::math::sphere::intersect_sphere_r_mu;
         use crate::spectral::SampledWavelengths;
         let s = Scene::from_str("full.toml", "[atmosphere]\npreset = \"full\"\n", &[]).unwrap();
-        let atm = &s.atmosphere;
+        let atm = &s.world.atmosphere;
         let r = atm.planet_radius;
         let k = atm.coefficients(&SampledWavelengths {
             lambda: [400.0, 500.0, 600.0, 700.0],
@@ -232,7 +232,7 @@ mod tests {
         use crate::atmosphere::MAX_CONSTITUENTS;
         use crate::spectral::SampledWavelengths;
         let s = Scene::from_str("full.toml", "[atmosphere]\npreset = \"full\"\n", &[]).unwrap();
-        let atm = &s.atmosphere;
+        let atm = &s.world.atmosphere;
         for lambda in [400.0, 550.0, 700.0] {
             let k = atm.coefficients(&SampledWavelengths::monochromatic(lambda));
             let w: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|c| k.sigma_t[c][0]);
@@ -248,7 +248,7 @@ mod tests {
                     crate::math::DVec3::new(0.0, 0.0, atm.planet_radius + alt),
                     crate::light::star::direction_from_elevation_azimuth(el, 0.0),
                 );
-                let iv = atm.interval(&ray).unwrap();
+                let iv = s.world.interval(&ray).unwrap();
                 let total = atm.optical_depth(&ray, iv.t0, iv.t1, &k)[0];
                 for i in 1..100 {
                     let target = total * i as f64 / 100.0;
