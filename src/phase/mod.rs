@@ -48,15 +48,16 @@ pub enum PhaseFunction {
 }
 
 impl PhaseFunction {
-    /// Checks the asymmetry parameter's domain; the message names the allowed range.
+    /// Checks the asymmetry parameter's domain (which also rejects NaN and infinities). The
+    /// message starts with `g = value`, so that the caller can prefix the field's path.
     pub fn validate(&self) -> Result<(), String> {
         match *self {
             PhaseFunction::HenyeyGreenstein { g } | PhaseFunction::CornetteShanks { g } if !(g > -1.0 && g < 1.0) => {
-                Err(format!("g = {g} is outside the allowed range (-1, 1)"))
+                Err(format!("g = {g}: must be in (-1, 1)"))
             }
-            PhaseFunction::Liu { g } if !(0.0..1.0).contains(&g) => Err(format!(
-                "g = {g} is outside the allowed range [0, 1) for the Liu phase function"
-            )),
+            PhaseFunction::Liu { g } if !(0.0..1.0).contains(&g) => {
+                Err(format!("g = {g}: must be in [0, 1) for the Liu phase function"))
+            }
             _ => Ok(()),
         }
     }
@@ -127,10 +128,58 @@ mod tests {
             v.push(PhaseFunction::CornetteShanks { g });
         }
         v.push(PhaseFunction::CornetteShanks { g: 0.004 });
-        for g in [0.0, 0.3, 0.76, 0.9] {
+        // Tiny asymmetries either side of 0, where the closed forms cancel or (Liu) the
+        // exponent a = 2g/(1−g) vanishes.
+        for g in [-1e-8, 1e-8] {
+            v.push(PhaseFunction::HenyeyGreenstein { g });
+            v.push(PhaseFunction::CornetteShanks { g });
+        }
+        for g in [0.0, 1e-8, 0.3, 0.5, 0.76, 0.9] {
             v.push(PhaseFunction::Liu { g });
         }
         v
+    }
+
+    /// Every phase function is finite and non-negative on all of [−1, 1], its endpoints
+    /// included, and for cosines rounded just outside it; the sampler's extreme outputs have a
+    /// finite pdf. (Liu at g = 0 used to give 0·ln 0 = NaN at μ = −1.)
+    #[test]
+    fn phase_functions_are_finite_at_the_endpoints() {
+        let mut mus: Vec<f64> = (0..=200).map(|i| -1.0 + i as f64 / 100.0).collect();
+        mus.extend([
+            -1.0,
+            1.0,
+            -1.0 + f64::EPSILON,
+            1.0 - f64::EPSILON,
+            -1.0 - f64::EPSILON,
+            1.0 + f64::EPSILON,
+        ]);
+        for p in all() {
+            for &mu in &mus {
+                let v = p.eval(mu);
+                assert!(v.is_finite() && v >= 0.0, "{p:?} at mu = {mu}: {v}");
+            }
+            for u in [0.0, 1e-300, 0.5, 1.0 - f64::EPSILON, 1.0] {
+                let mu = p.sample_mu(u);
+                assert!(
+                    (-1.0..=1.0).contains(&mu) && p.eval(mu).is_finite(),
+                    "{p:?} at u = {u}: {mu}"
+                );
+            }
+            // Exactly backward and forward directions through the vector interface.
+            let d = DVec3::new(0.3, -0.4, 0.5).normalize();
+            assert!(p.pdf(d, -d).is_finite() && p.pdf(d, d).is_finite(), "{p:?}");
+        }
+        // g = 0 is the isotropic limit everywhere, μ = −1 included.
+        for mu in [-1.0, -0.5, 0.0, 1.0] {
+            assert!(
+                (PhaseFunction::Liu { g: 0.0 }.eval(mu) - 0.25 / PI).abs() < 1e-15,
+                "{mu}"
+            );
+        }
+        // The limit is continuous: g = 1e-8 differs from isotropic by O(g) away from μ = −1.
+        let tiny = PhaseFunction::Liu { g: 1e-8 };
+        assert!((tiny.eval(-0.999) * 4.0 * PI - 1.0).abs() < 1e-6 && (tiny.eval(1.0) * 4.0 * PI - 1.0).abs() < 1e-6);
     }
 
     #[test]
@@ -203,6 +252,18 @@ mod tests {
                 .contains("(-1, 1)")
         );
         assert!(PhaseFunction::Liu { g: -0.1 }.validate().is_err());
+        assert!(PhaseFunction::Liu { g: -1e-8 }.validate().is_err());
+        assert!(PhaseFunction::Liu { g: 0.0 }.validate().is_ok());
         assert!(PhaseFunction::CornetteShanks { g: 0.76 }.validate().is_ok());
+        for g in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for p in [
+                PhaseFunction::HenyeyGreenstein { g },
+                PhaseFunction::CornetteShanks { g },
+                PhaseFunction::Liu { g },
+            ] {
+                let e = p.validate().unwrap_err();
+                assert!(e.starts_with(&format!("g = {g}: must be in ")), "{p:?}: {e}");
+            }
+        }
     }
 }
