@@ -10,6 +10,7 @@
 //! * `angstrom`: `β (λ/λ_ref)^{−α}` (aerosols; α = 0 gives a grey coefficient).
 
 use crate::spectral::table::ozone_cross_section;
+use crate::spectral::{LAMBDA_MAX, LAMBDA_MIN};
 use serde::{Deserialize, Serialize};
 
 /// Number density of standard air at 288.15 K and 1013.25 hPa (m⁻³), Bucholtz's `Ns`.
@@ -59,29 +60,58 @@ impl SpectralCoefficient {
         }
     }
 
-    /// Checks the parameters; the message names the field, its value and what is allowed.
+    /// Checks the parameters: every one finite, densities and coefficients ≥ 0, the
+    /// reference wavelength positive, and the coefficient finite over the visible range. The
+    /// message starts with `field = value`, so that the caller can prefix the field's path.
     pub fn validate(&self) -> Result<(), String> {
-        let (name, v) = match *self {
+        let check = |ok: bool, key: &str, value: f64, allowed: &str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(format!("{key} = {value}: {allowed}"))
+            }
+        };
+        match *self {
             SpectralCoefficient::Rayleigh { number_density_m3 } | SpectralCoefficient::Ozone { number_density_m3 } => {
-                ("number_density_m3", number_density_m3)
+                check(
+                    number_density_m3 >= 0.0 && number_density_m3.is_finite(),
+                    "number_density_m3",
+                    number_density_m3,
+                    "must be a finite number ≥ 0 (m⁻³)",
+                )
             }
             SpectralCoefficient::Angstrom {
                 coefficient_per_m,
                 reference_nm,
-                ..
+                exponent,
             } => {
-                if !(reference_nm > 0.0) {
-                    return Err(format!(
-                        "reference_nm = {reference_nm}: must be a positive wavelength in nm"
-                    ));
+                check(
+                    coefficient_per_m >= 0.0 && coefficient_per_m.is_finite(),
+                    "coefficient_per_m",
+                    coefficient_per_m,
+                    "must be a finite number ≥ 0 (m⁻¹)",
+                )?;
+                check(
+                    reference_nm > 0.0 && reference_nm.is_finite(),
+                    "reference_nm",
+                    reference_nm,
+                    "must be a positive finite wavelength in nm",
+                )?;
+                check(exponent.is_finite(), "exponent", exponent, "must be a finite number")?;
+                // (λ/λ_ref)^−α is monotone in λ: the ends of the range bound it.
+                for l in [LAMBDA_MIN, LAMBDA_MAX] {
+                    check(
+                        self.eval(l).is_finite(),
+                        "exponent",
+                        exponent,
+                        &format!(
+                            "with coefficient_per_m = {coefficient_per_m} and reference_nm = {reference_nm} the coefficient overflows at {l} nm"
+                        ),
+                    )?;
                 }
-                ("coefficient_per_m", coefficient_per_m)
+                Ok(())
             }
-        };
-        if !(v >= 0.0 && v.is_finite()) {
-            return Err(format!("{name} = {v}: must be a finite number ≥ 0"));
         }
-        Ok(())
     }
 }
 
@@ -158,5 +188,34 @@ mod tests {
             .unwrap_err()
             .contains("number_density_m3")
         );
+    }
+
+    /// Every field rejects NaN and ±inf with a message that starts `field = value:`.
+    #[test]
+    fn every_field_rejects_non_finite_values() {
+        let ang = |c: f64, r: f64, e: f64| SpectralCoefficient::Angstrom {
+            coefficient_per_m: c,
+            reference_nm: r,
+            exponent: e,
+        };
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for (field, c) in [
+                (
+                    "number_density_m3",
+                    SpectralCoefficient::Rayleigh { number_density_m3: x },
+                ),
+                ("number_density_m3", SpectralCoefficient::Ozone { number_density_m3: x }),
+                ("coefficient_per_m", ang(x, 550.0, 1.0)),
+                ("reference_nm", ang(1e-5, x, 1.0)),
+                ("exponent", ang(1e-5, 550.0, x)),
+            ] {
+                let e = c.validate().unwrap_err();
+                assert!(e.starts_with(&format!("{field} = {x}: ")), "{c:?}: {e}");
+            }
+        }
+        // Finite parameters whose coefficient overflows in the visible range.
+        let e = ang(1e-5, 550.0, 5000.0).validate().unwrap_err();
+        assert!(e.starts_with("exponent = 5000: ") && e.contains("overflows"), "{e}");
+        assert!(ang(1e-5, 550.0, -4.0).validate().is_ok() && ang(0.0, 1e-3, 0.0).validate().is_ok());
     }
 }

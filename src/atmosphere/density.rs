@@ -15,12 +15,9 @@ use crate::math::ray::radius_mu;
 use crate::math::sphere::clip_to_shell;
 use serde::{Deserialize, Serialize};
 
-fn neg_inf() -> f64 {
-    f64::NEG_INFINITY
-}
-fn pos_inf() -> f64 {
-    f64::INFINITY
-}
+/// Largest number of scale heights the exponential's reference altitude may lie above the
+/// lowest altitude of its layer: `exp(700)` ≈ 1e304 is still finite.
+const MAX_E_FOLDS: f64 = 700.0;
 
 /// How one constituent's density varies with altitude.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -30,10 +27,12 @@ pub enum DensityProfile {
         scale_height_m: f64,
         #[serde(default)]
         reference_altitude_m: f64,
-        #[serde(default = "neg_inf")]
-        bottom_altitude_m: f64,
-        #[serde(default = "pos_inf")]
-        top_altitude_m: f64,
+        /// Lowest altitude of the layer (m); `None`: no lower bound.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        bottom_altitude_m: Option<f64>,
+        /// Top of the layer (m); `None`: no upper bound.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        top_altitude_m: Option<f64>,
     },
     Constant {
         bottom_altitude_m: f64,
@@ -46,59 +45,119 @@ pub enum DensityProfile {
     },
 }
 
+/// `Err("key = value: allowed")` unless `ok`.
+fn check(ok: bool, key: &str, value: f64, allowed: &str) -> Result<(), String> {
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("{key} = {value}: {allowed}"))
+    }
+}
+
+/// A finite altitude (m).
+fn finite_altitude(key: &str, value: f64) -> Result<(), String> {
+    check(value.is_finite(), key, value, "must be a finite altitude in metres")
+}
+
 impl DensityProfile {
     /// An unbounded exponential layer with reference density at sea level.
     pub fn exponential(scale_height_m: f64) -> Self {
         DensityProfile::Exponential {
             scale_height_m,
             reference_altitude_m: 0.0,
-            bottom_altitude_m: f64::NEG_INFINITY,
-            top_altitude_m: f64::INFINITY,
+            bottom_altitude_m: None,
+            top_altitude_m: None,
         }
     }
 
-    /// Checks the parameters; the message names the field, its value and what is allowed.
+    /// Checks the parameters: every one finite, the scale height positive, the bounds in
+    /// order, the density finite throughout the layer above the ground. The message starts
+    /// with `field = value`, so that the caller can prefix the field's path.
     pub fn validate(&self) -> Result<(), String> {
         match *self {
             DensityProfile::Exponential {
                 scale_height_m,
+                reference_altitude_m,
                 bottom_altitude_m,
                 top_altitude_m,
-                ..
             } => {
-                if !(scale_height_m > 0.0 && scale_height_m.is_finite()) {
-                    return Err(format!(
-                        "scale_height_m = {scale_height_m}: must be a positive number of metres"
-                    ));
+                check(
+                    scale_height_m > 0.0 && scale_height_m.is_finite(),
+                    "scale_height_m",
+                    scale_height_m,
+                    "must be a positive finite number of metres",
+                )?;
+                finite_altitude("reference_altitude_m", reference_altitude_m)?;
+                if let Some(b) = bottom_altitude_m {
+                    check(
+                        b.is_finite(),
+                        "bottom_altitude_m",
+                        b,
+                        "must be a finite altitude in metres (leave it out for no lower bound)",
+                    )?;
                 }
-                if !(bottom_altitude_m < top_altitude_m) {
-                    return Err(format!(
-                        "bottom_altitude_m = {bottom_altitude_m} must be below top_altitude_m = {top_altitude_m}"
-                    ));
+                if let Some(t) = top_altitude_m {
+                    check(
+                        t.is_finite(),
+                        "top_altitude_m",
+                        t,
+                        "must be a finite altitude in metres (leave it out for no upper bound)",
+                    )?;
                 }
+                if let (Some(b), Some(t)) = (bottom_altitude_m, top_altitude_m) {
+                    check(
+                        t > b,
+                        "top_altitude_m",
+                        t,
+                        &format!("must be above bottom_altitude_m = {b}"),
+                    )?;
+                }
+                // Rays stay above the ground (altitude 0), where the density is largest at the
+                // layer's lowest point.
+                let lowest = bottom_altitude_m.unwrap_or(0.0).max(0.0);
+                let limit = lowest + MAX_E_FOLDS * scale_height_m;
+                check(
+                    reference_altitude_m < limit,
+                    "reference_altitude_m",
+                    reference_altitude_m,
+                    &format!(
+                        "must be below {limit} m ({MAX_E_FOLDS} scale heights above the layer's lowest altitude, {lowest} m), or the density overflows"
+                    ),
+                )?;
             }
             DensityProfile::Constant {
                 bottom_altitude_m,
                 top_altitude_m,
             } => {
-                if !(bottom_altitude_m < top_altitude_m) || !top_altitude_m.is_finite() {
-                    return Err(format!(
-                        "bottom_altitude_m = {bottom_altitude_m} must be below a finite top_altitude_m = {top_altitude_m}"
-                    ));
-                }
+                finite_altitude("bottom_altitude_m", bottom_altitude_m)?;
+                finite_altitude("top_altitude_m", top_altitude_m)?;
+                check(
+                    top_altitude_m > bottom_altitude_m,
+                    "top_altitude_m",
+                    top_altitude_m,
+                    &format!("must be above bottom_altitude_m = {bottom_altitude_m}"),
+                )?;
             }
             DensityProfile::Tent {
                 bottom_altitude_m,
                 peak_altitude_m,
                 top_altitude_m,
             } => {
-                if !(bottom_altitude_m < peak_altitude_m && peak_altitude_m < top_altitude_m)
-                    || !top_altitude_m.is_finite()
-                {
-                    return Err(format!(
-                        "need bottom_altitude_m < peak_altitude_m < top_altitude_m, got {bottom_altitude_m}, {peak_altitude_m}, {top_altitude_m}"
-                    ));
-                }
+                finite_altitude("bottom_altitude_m", bottom_altitude_m)?;
+                finite_altitude("peak_altitude_m", peak_altitude_m)?;
+                finite_altitude("top_altitude_m", top_altitude_m)?;
+                check(
+                    peak_altitude_m > bottom_altitude_m,
+                    "peak_altitude_m",
+                    peak_altitude_m,
+                    &format!("must be above bottom_altitude_m = {bottom_altitude_m}"),
+                )?;
+                check(
+                    top_altitude_m > peak_altitude_m,
+                    "top_altitude_m",
+                    top_altitude_m,
+                    &format!("must be above peak_altitude_m = {peak_altitude_m}"),
+                )?;
             }
         }
         Ok(())
@@ -111,8 +170,11 @@ impl DensityProfile {
                 bottom_altitude_m,
                 top_altitude_m,
                 ..
-            }
-            | DensityProfile::Constant {
+            } => (
+                bottom_altitude_m.unwrap_or(f64::NEG_INFINITY),
+                top_altitude_m.unwrap_or(f64::INFINITY),
+            ),
+            DensityProfile::Constant {
                 bottom_altitude_m,
                 top_altitude_m,
             }
@@ -265,8 +327,8 @@ mod tests {
         let bounded = DensityProfile::Exponential {
             scale_height_m: 8000.0,
             reference_altitude_m: 11_000.0,
-            bottom_altitude_m: 11_000.0,
-            top_altitude_m: 60_000.0,
+            bottom_altitude_m: Some(11_000.0),
+            top_altitude_m: Some(60_000.0),
         };
         for p in [tent, slab, bounded] {
             for (r0, mu0, len) in [
@@ -307,5 +369,90 @@ mod tests {
         .validate()
         .unwrap_err();
         assert!(e.contains("peak_altitude_m"), "{e}");
+    }
+
+    /// Every field rejects NaN and ±inf with a message that starts `field = value:`.
+    #[test]
+    fn every_field_rejects_non_finite_values() {
+        let exp = |h: f64, r: f64, b: Option<f64>, t: Option<f64>| DensityProfile::Exponential {
+            scale_height_m: h,
+            reference_altitude_m: r,
+            bottom_altitude_m: b,
+            top_altitude_m: t,
+        };
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let cases: [(&str, DensityProfile); 9] = [
+                ("scale_height_m", exp(x, 0.0, None, None)),
+                ("reference_altitude_m", exp(8000.0, x, None, None)),
+                ("bottom_altitude_m", exp(8000.0, 0.0, Some(x), None)),
+                ("top_altitude_m", exp(8000.0, 0.0, None, Some(x))),
+                (
+                    "bottom_altitude_m",
+                    DensityProfile::Constant {
+                        bottom_altitude_m: x,
+                        top_altitude_m: 1.0,
+                    },
+                ),
+                (
+                    "top_altitude_m",
+                    DensityProfile::Constant {
+                        bottom_altitude_m: 0.0,
+                        top_altitude_m: x,
+                    },
+                ),
+                (
+                    "bottom_altitude_m",
+                    DensityProfile::Tent {
+                        bottom_altitude_m: x,
+                        peak_altitude_m: 1.0,
+                        top_altitude_m: 2.0,
+                    },
+                ),
+                (
+                    "peak_altitude_m",
+                    DensityProfile::Tent {
+                        bottom_altitude_m: 0.0,
+                        peak_altitude_m: x,
+                        top_altitude_m: 2.0,
+                    },
+                ),
+                (
+                    "top_altitude_m",
+                    DensityProfile::Tent {
+                        bottom_altitude_m: 0.0,
+                        peak_altitude_m: 1.0,
+                        top_altitude_m: x,
+                    },
+                ),
+            ];
+            for (field, p) in cases {
+                let e = p.validate().unwrap_err();
+                assert!(e.starts_with(&format!("{field} = {x}: ")), "{p:?}: {e}");
+            }
+        }
+        // Meaningless values: an empty layer, an overflowing density.
+        for p in [
+            exp(8000.0, 0.0, Some(5.0), Some(5.0)),
+            DensityProfile::Constant {
+                bottom_altitude_m: 5.0,
+                top_altitude_m: 5.0,
+            },
+            DensityProfile::Tent {
+                bottom_altitude_m: 0.0,
+                peak_altitude_m: 2.0,
+                top_altitude_m: 2.0,
+            },
+        ] {
+            assert!(p.validate().unwrap_err().starts_with("top_altitude_m = "), "{p:?}");
+        }
+        let e = exp(8000.0, 6e6, None, None).validate().unwrap_err();
+        assert!(
+            e.starts_with("reference_altitude_m = 6000000: ") && e.contains("overflows"),
+            "{e}"
+        );
+        // Just inside the limit the density at the layer's lowest point is still finite.
+        let p = exp(8000.0, 5.5e6, Some(1000.0), None);
+        assert!(p.validate().is_ok() && p.density(1000.0).is_finite());
+        assert!(DensityProfile::exponential(8000.0).validate().is_ok());
     }
 }

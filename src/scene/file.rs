@@ -252,7 +252,8 @@ impl SceneFile {
             .unwrap_or(if self.atmosphere.preset.is_some() { 0.3 } else { 0.0 })
     }
 
-    /// Range checks; the message names the key, its value and what is allowed.
+    /// Range checks of every key, NaN and infinities rejected everywhere; the message names
+    /// the key, its value and what is allowed.
     pub fn validate(&self) -> Result<(), String> {
         let p = &self.planet;
         check(
@@ -300,6 +301,32 @@ impl SceneFile {
             "[]",
             "needs at least one [[atmosphere.constituent]] (or atmosphere.preset = \"full\")",
         )?;
+        for (i, c) in a.constituent.iter().enumerate() {
+            // Each part's `validate` says `field = value: allowed`; the path makes it the key.
+            let at = |part: &'static str| move |e: String| format!("atmosphere.constituent.{i}.{part}.{e}");
+            c.density.validate().map_err(at("density"))?;
+            let (bottom, top_of_layer) = c.density.altitude_range();
+            let key = |field: &str| format!("atmosphere.constituent.{i}.density.{field}");
+            check(
+                bottom < top,
+                &key("bottom_altitude_m"),
+                bottom,
+                &format!("must be below atmosphere.top_altitude_m = {top} m, or the layer is empty"),
+            )?;
+            check(
+                top_of_layer > 0.0,
+                &key("top_altitude_m"),
+                top_of_layer,
+                "must be above the ground (> 0 m), or the layer is empty",
+            )?;
+            if let Some(s) = &c.scattering {
+                s.validate().map_err(at("scattering"))?;
+            }
+            if let Some(s) = &c.absorption {
+                s.validate().map_err(at("absorption"))?;
+            }
+            c.phase.validate().map_err(at("phase"))?;
+        }
         let c = &self.camera;
         check(
             c.altitude_m > 0.0 && c.altitude_m.is_finite(),
