@@ -186,7 +186,7 @@ fn shipped_scenes_load_and_round_trip() {
     assert!(!paths.is_empty());
     for p in paths {
         let s = dusk::scene::Scene::load(Some(&p), &[]).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-        let text = toml::to_string(&s.file).unwrap();
+        let text = s.to_toml();
         assert!(
             !text.contains("inf") && !text.contains("nan"),
             "{}: {text}",
@@ -194,6 +194,6 @@ fn shipped_scenes_load_and_round_trip() {
         );
         let again = dusk::scene::Scene::from_str("round trip", &text, &[])
             .unwrap_or_else(|e| panic!("{}: {e}\n{text}", p.display()));
-        assert_eq!(again.file, s.file, "{}", p.display());
+        assert_eq!(again.to_toml(), text, "{}", p.display());
     }
 }

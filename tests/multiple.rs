@@ -4,18 +4,22 @@
 use dusk::probe::probe;
 use dusk::scene::Scene;
 
-/// Lines of sight: star elevation, camera altitude, view elevation, view azimuth.
+/// Lines of sight: star elevation, camera altitude, view elevation, view azimuth. All lit.
 const LINES: [(f64, f64, f64, f64); 8] = [
     (30.0, 1.0, 20.0, 90.0),
     (30.0, 1.0, 10.0, 180.0),
     (-5.711, 1.0, 5.0, 0.0),
     (-5.711, 1.0, 20.0, 90.0),
-    (-5.711, 10_000.0, -10.0, 0.0),
+    (-5.711, 10_000.0, 2.0, 0.0),
     (-5.711, 400_000.0, -19.0, 0.0),
     (-5.711, 400_000.0, -19.5, 90.0),
     (-12.0, 1.0, 5.0, 0.0),
 ];
 
+/// The multiple-scattering integrator stopped after one event is the single-scattering
+/// estimator, sample for sample: the same random numbers give the same bits (a regression
+/// check on the path tracer's first segment). Both also match the quadrature reference, to a
+/// tolerance (4σ) of at most 3 % of the value.
 #[test]
 fn depth_one_equals_single_scattering() {
     for (i, &(star, alt, el, az)) in LINES.iter().enumerate() {
@@ -32,23 +36,67 @@ fn depth_one_equals_single_scattering() {
             "render.max_depth=1".to_string(),
         ]);
         let multiple = Scene::load(None, &m).unwrap();
-        let a = probe(&single, el, az, 550.0, 20_000);
-        let b = probe(&multiple, el, az, 550.0, 20_000);
-        let se = (a.stderr.powi(2) + b.stderr.powi(2)).sqrt();
-        assert!(
-            (a.radiance - b.radiance).abs() <= 4.0 * se + 1e-12,
-            "line {i}: single {:.5e} ± {:.1e}, multiple (depth 1) {:.5e} ± {:.1e}",
+        let a = probe(&single, el, az, 550.0, 200_000);
+        let b = probe(&multiple, el, az, 550.0, 200_000);
+        assert_eq!(
+            (a.radiance.to_bits(), a.stderr.to_bits()),
+            (b.radiance.to_bits(), b.stderr.to_bits()),
+            "line {i}: single {:.6e} ± {:.1e}, multiple at depth 1 {:.6e} ± {:.1e}",
             a.radiance,
             a.stderr,
             b.radiance,
             b.stderr
         );
-        // Single scattering has its quadrature reference; depth 1 must match it too.
         let r = a.reference.unwrap();
+        assert!(r > 0.0 && 4.0 * b.stderr <= 0.03 * r, "line {i}: {r:e} ± {:e}", b.stderr);
         assert!(
-            (b.radiance - r).abs() <= 4.0 * b.stderr + 1e-4 * r + 1e-12,
-            "line {i}: {} vs reference {r}",
-            b.radiance
+            (b.radiance - r).abs() <= 4.0 * b.stderr + 1e-4 * r,
+            "line {i}: {} ± {} vs reference {r}",
+            b.radiance,
+            b.stderr
+        );
+    }
+}
+
+/// Welch's test of two independent estimates: |a − b| < 4 √(σa² + σb²).
+fn welch(a: &dusk::probe::ProbeResult, b: &dusk::probe::ProbeResult) -> f64 {
+    (a.radiance - b.radiance) / (a.stderr.powi(2) + b.stderr.powi(2)).sqrt()
+}
+
+/// The light MIS (NEE weighted against phase-sampled escapes into the star) is unbiased also
+/// when the path is cut at its maximum depth: it agrees with NEE alone (different seeds,
+/// Welch's t-test) at max depth 2 and 3, for a star of 10° angular radius seen through
+/// forward-peaked scattering, where the escapes carry about a sixth of the light. (Before the
+/// escape on the last segment was counted, MIS was 18 % low at depth 2 and 2 % at depth 3.)
+#[test]
+fn light_mis_agrees_with_nee_alone_at_the_last_depth() {
+    for depth in [2, 3] {
+        let scene = |mis: bool, seed: u64| {
+            Scene::load(
+                Some(std::path::Path::new("scenes/fig9.toml")),
+                &[
+                    "star.angular_radius_deg=10".into(),
+                    "star.elevation_deg=30".into(),
+                    "star.irradiance=unit".into(),
+                    r#"atmosphere.constituent.0.phase={type="henyey-greenstein",g=0.9}"#.into(),
+                    "render.sampler=free-flight".into(),
+                    format!("render.max_depth={depth}"),
+                    format!("render.light_mis={mis}"),
+                    format!("render.seed={seed}"),
+                ],
+            )
+            .unwrap()
+        };
+        let on = probe(&scene(true, 1), 20.0, 10.0, 550.0, 1_000_000);
+        let off = probe(&scene(false, 2), 20.0, 10.0, 550.0, 1_000_000);
+        let t = welch(&on, &off);
+        assert!(
+            t.abs() < 4.0 && 4.0 * on.stderr < 0.02 * on.radiance,
+            "depth {depth}: light MIS {:.5e} ± {:.1e}, NEE alone {:.5e} ± {:.1e} (t = {t:.1})",
+            on.radiance,
+            on.stderr,
+            off.radiance,
+            off.stderr
         );
     }
 }

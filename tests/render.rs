@@ -107,3 +107,104 @@ fn exr_round_trips() {
         assert_eq!(ch[4][i], 5.0);
     }
 }
+
+/// z-scores of two films' pixel means, per pixel and channel, from independent renders.
+fn z_scores(a: &[dusk::film::PixelStats], b: &[dusk::film::PixelStats]) -> Vec<f64> {
+    let mut z = Vec::new();
+    for (p, q) in a.iter().zip(b) {
+        for c in 0..3 {
+            let se = (p.stderr()[c].powi(2) + q.stderr()[c].powi(2)).sqrt();
+            if se > 0.0 {
+                z.push((p.mean[c] - q.mean[c]) / se);
+            }
+        }
+    }
+    z
+}
+
+/// Whole-image agreement of two independent films: no pixel beyond 4.5σ, Σz² below the 0.999
+/// quantile of its chi-square distribution, and the image sums within 4σ of each other.
+fn assert_films_agree(a: &[dusk::film::PixelStats], b: &[dusk::film::PixelStats], what: &str) {
+    use statrs::distribution::{ChiSquared, ContinuousCDF};
+    let z = z_scores(a, b);
+    assert!(z.len() > 100, "{what}: only {} comparable values", z.len());
+    let worst = z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let z2: f64 = z.iter().map(|v| v * v).sum();
+    let bound = ChiSquared::new(z.len() as f64).unwrap().inverse_cdf(0.999);
+    let sum = |f: &[dusk::film::PixelStats]| {
+        let m: f64 = f.iter().map(|p| p.mean[1]).sum();
+        let v: f64 = f.iter().map(|p| p.stderr()[1].powi(2)).sum();
+        (m, v)
+    };
+    let ((ma, va), (mb, vb)) = (sum(a), sum(b));
+    let t = (ma - mb) / (va + vb).sqrt();
+    assert!(
+        worst < 4.5 && z2 < bound && t.abs() < 4.0,
+        "{what}: worst |z| {worst:.2}, Σz² {z2:.1} (bound {bound:.1} for {} values), image sums {ma:.5e} vs {mb:.5e} (t = {t:.2})",
+        z.len()
+    );
+}
+
+/// A small pinhole view towards a large (10°) star above the horizon: the camera sees its disk,
+/// and phase-sampled escapes into it carry much of the once-scattered light.
+fn star_view(extra: &[&str]) -> Scene {
+    let mut o: Vec<String> = [
+        "camera.type=pinhole",
+        "camera.fov_deg=60",
+        "camera.pitch_deg=12",
+        "camera.width=12",
+        "camera.height=6",
+        "star.elevation_deg=12",
+        "star.angular_radius_deg=10",
+        "render.max_depth=16",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    o.extend(extra.iter().map(|s| s.to_string()));
+    Scene::load(None, &o).unwrap()
+}
+
+/// The `single.*` layer of a multiple-scattering render (NEE at the first vertex plus
+/// phase-sampled escapes from it, each with its light-MIS weight) agrees pixel by pixel with a
+/// single-scattering render of the same scene (different seeds); the directly seen star is
+/// in `direct.*` alone.
+#[test]
+fn single_layer_agrees_with_a_single_scattering_render() {
+    let ms = render(
+        &star_view(&["render.integrator=multiple", "render.spp=4096", "render.seed=1"]),
+        None,
+    );
+    let ss = render(&star_view(&["render.spp=4096", "render.seed=2"]), None);
+    let layers = ms.layers.as_ref().expect("a multiple-scattering film has layers");
+    let single: Vec<_> = layers.iter().map(|l| l[1]).collect();
+    assert_films_agree(&single, &ss.pixels, "single layer vs single scattering");
+    // The star's disk fills the middle of the view: there the direct layer carries light, and
+    // it is the only layer that does not depend on the sample (the disk is uniform).
+    let direct: Vec<_> = layers.iter().map(|l| l[0]).collect();
+    assert!(direct.iter().any(|p| p.mean[1] > 0.0), "no direct light");
+    let multiple_share: f64 = layers.iter().map(|l| l[2].mean[1]).sum::<f64>()
+        / layers.iter().map(|l| l[1].mean[1] + l[2].mean[1]).sum::<f64>();
+    assert!(multiple_share > 0.05, "multiply scattered share {multiple_share}");
+}
+
+/// `render.mis = "hero"` changes the multiple-scattering estimator (the hero's pdf alone)
+/// without changing its mean: against the balance heuristic, with different seeds.
+#[test]
+fn hero_weighting_works_for_multiple_scattering() {
+    let common = ["render.integrator=multiple", "render.spp=2048", "star.angular_radius_deg=2"];
+    let scene = |mis: &str, seed: u64| {
+        let mut o: Vec<&str> = common.to_vec();
+        let m = format!("render.mis={mis}");
+        let s = format!("render.seed={seed}");
+        o.push(&m);
+        o.push(&s);
+        star_view(&o)
+    };
+    let hero = render(&scene("hero", 3), None);
+    let balance = render(&scene("balance", 4), None);
+    assert_films_agree(&hero.pixels, &balance.pixels, "hero vs balance");
+    // Same seed, other weighting: another estimate, so "hero" is not ignored.
+    let balance_3 = render(&scene("balance", 3), None);
+    assert_ne!(hero.pixels, balance_3.pixels);
+}

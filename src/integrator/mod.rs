@@ -73,6 +73,14 @@ pub struct MultipleScattering {
     pub light_mis: bool,
 }
 
+impl MultipleScattering {
+    /// One path-traced estimate (see [`multiple::multiple_scattering`]).
+    #[inline]
+    pub fn radiance_of(&self, world: &World, ray: &Ray, ps: &PathSpectra, stream: &mut Stream) -> Radiance {
+        multiple::multiple_scattering(world, self, ray, ps, stream)
+    }
+}
+
 /// An integrator with its settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Integrator {

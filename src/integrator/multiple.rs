@@ -280,3 +280,62 @@ pub fn cosine_hemisphere(u: [f64; 2]) -> DVec3 {
     let phi = 2.0 * PI * u[1];
     DVec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u[0]).max(0.0).sqrt())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::testing::{Chi2, sidak_alpha};
+
+    /// The ground bounce's cosine sampler against `cos θ / π` on the hemisphere, binned in
+    /// `(cos θ, φ)` (where the density is `cos θ / π` per unit `cos θ` and `φ`).
+    #[test]
+    fn cosine_hemisphere_passes_chi_square() {
+        let mut s = Stream::new(3, 1, 4);
+        let samples: Vec<[f64; 2]> = (0..200_000)
+            .map(|_| {
+                let d = cosine_hemisphere(s.uniform2());
+                assert!((d.length() - 1.0).abs() < 1e-12 && d.z >= 0.0, "{d:?}");
+                [d.z, d.y.atan2(d.x)]
+            })
+            .collect();
+        Chi2::new([0.0, 1.0], [-PI, PI], 21, 11).assert_fits(&samples, |c, _| c / PI, 0.01, "cosine hemisphere");
+        // The helper would see a uniform hemisphere instead.
+        let uniform: Vec<[f64; 2]> = (0..200_000)
+            .map(|_| {
+                let u = s.uniform2();
+                [u[0], PI * (2.0 * u[1] - 1.0)]
+            })
+            .collect();
+        assert!(Chi2::new([0.0, 1.0], [-PI, PI], 21, 11).p_value(&uniform, |c, _| c / PI) < 1e-6);
+    }
+
+    /// Constituent selection picks index `i` with probability `w_i / Σw` and hands on a fresh
+    /// uniform number: `x = i + u'` must be distributed with density `w_i / Σw` on `[i, i+1)`.
+    /// Weights as in the full model at the ground (air, ozone without scattering, aerosols),
+    /// and with a zero weight last, where rounding must not select it.
+    #[test]
+    fn constituent_selection_passes_chi_square() {
+        let cases: [&[f64]; 3] = [&[1.2e-5, 0.0, 7.4e-5], &[0.3, 0.7], &[2.0, 1.0, 0.0]];
+        let alpha = sidak_alpha(0.01, cases.len());
+        for (k, w) in cases.iter().enumerate() {
+            let total: f64 = w.iter().sum();
+            let mut s = Stream::new(7, k as u64, 9);
+            let samples: Vec<[f64; 2]> = (0..100_000)
+                .map(|_| {
+                    let (i, rest) = select_constituent(w, total, s.uniform());
+                    assert!(w[i] > 0.0 && (0.0..1.0).contains(&rest), "{w:?}: {i} {rest}");
+                    [i as f64 + rest, 0.5]
+                })
+                .collect();
+            let n = w.len() as f64;
+            Chi2::line([0.0, n], 10 * w.len() + 1).assert_fits(
+                &samples,
+                |x, _| w[(x as usize).min(w.len() - 1)] / total,
+                alpha,
+                &format!("{w:?}"),
+            );
+        }
+        // u → 1 with a zero last weight still picks a constituent that scatters.
+        assert_eq!(select_constituent(&[2.0, 1.0, 0.0], 3.0, 1.0 - 1e-17).0, 1);
+    }
+}

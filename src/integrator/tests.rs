@@ -9,6 +9,7 @@ use crate::math::sphere::intersect_sphere;
 use crate::math::{DVec3, Ray};
 use crate::sampling::Stream;
 use crate::scene::Scene;
+use crate::world::World;
 
 /// A line of sight: star elevation, camera altitude, view elevation and azimuth (relative to
 /// the star). Every line has light: at dusk (5.711° below) and in deep twilight (9° and 12°
@@ -469,4 +470,73 @@ mod random_geometry {
             }
         }
     }
+}
+
+/// A camera ray into the star's disk sees it directly, attenuated by the whole atmosphere:
+/// the `direct` layer is `E·exp(−τ)/Ω` with `τ` by adaptive quadrature of the extinction along
+/// the ray (independent of the Chapman columns); nothing else goes into it.
+#[test]
+fn the_directly_seen_star_is_the_direct_layer() {
+    use crate::math::quadrature::integrate;
+    let s = line_scene(20.0, 1.0, &["render.integrator=multiple"]);
+    let Integrator::Multiple(m) = s.integrator else { unreachable!() };
+    let ray = Ray::new(s.camera_position(), s.star().direction());
+    let ps = PathSpectra::new(&s.world, SampledWavelengths::monochromatic(550.0));
+    let atm = &s.world.atmosphere;
+    let top = intersect_sphere(&ray, atm.top_radius).unwrap().1;
+    let tau = integrate(|t| atm.sigma_at(ray.at(t).length(), &ps.k).1[0], 0.0, top, 1e-10, 0.0);
+    let want = (-tau).exp() / s.star().solid_angle();
+    for i in 0..50 {
+        let l = m.radiance_of(&s.world, &ray, &ps, &mut Stream::new(i, 0, 1));
+        assert!((l.layers.direct[0] / want - 1.0).abs() < 1e-6, "{:e} vs {want:e}", l.layers.direct[0]);
+        // Scattered light is filed elsewhere; it is tiny next to the disk's radiance.
+        assert!(l.layers.single[0] < 1e-3 * want && l.layers.multiple[0] < 1e-3 * want);
+    }
+    // Looking away from the disk, there is no direct light.
+    let away = line_ray(&s, 20.0, 180.0);
+    assert_eq!(m.radiance_of(&s.world, &away, &ps, &mut Stream::new(0, 0, 1)).layers.direct[0], 0.0);
+}
+
+/// A world with two identical stars in the same place gives twice the radiance of one: the
+/// light-selection pmf enters the NEE estimate (single scattering, against twice the one-star
+/// reference) and the light-MIS weights (multiple scattering with a large star, against twice
+/// a one-star estimate by Welch's test, different seeds).
+#[test]
+fn two_identical_stars_give_twice_the_light() {
+    let one = line_scene(-5.711, 1.0, &["star.angular_radius_deg=8"]);
+    let star = one.world.lights()[0];
+    let two = World::new(one.world.atmosphere.clone(), one.world.ground, vec![star, star]).unwrap();
+    let ray = line_ray(&one, 20.0, 10.0);
+    let ss = single_settings(&one);
+    let n = 400_000;
+    let stats = |world: &World, f: &dyn Fn(&World, &PathSpectra, &mut Stream) -> f64, seed: u64| {
+        let ps = PathSpectra::new(world, SampledWavelengths::monochromatic(550.0));
+        let (mut m1, mut m2) = (0.0, 0.0);
+        for i in 0..n {
+            let x = f(world, &ps, &mut Stream::new(i, 0, seed));
+            m1 += x;
+            m2 += x * x;
+        }
+        let mean = m1 / n as f64;
+        (mean, ((m2 / n as f64 - mean * mean).max(0.0) / n as f64).sqrt())
+    };
+    let single = |w: &World, ps: &PathSpectra, st: &mut Stream| single_scattering(w, &ss, &ray, ps, st)[0];
+    let reference = reference_single(&one.world, &ray, 550.0, DiskRule::default());
+    let (m, se) = stats(&two, &single, 1);
+    assert!(
+        (m - 2.0 * reference).abs() < 4.0 * se && 4.0 * se < 0.02 * reference,
+        "two stars {m:e} ± {se:e}, twice one star's reference {:e}",
+        2.0 * reference
+    );
+    let ms = MultipleScattering {
+        sampler: DistanceSamplerKind::ShadowAware,
+        mis: HeroMis::Balance,
+        max_depth: 3,
+        light_mis: true,
+    };
+    let multiple = |w: &World, ps: &PathSpectra, st: &mut Stream| ms.radiance_of(w, &ray, ps, st).total[0];
+    let (a, sa) = stats(&two, &multiple, 2);
+    let (b, sb) = stats(&one.world, &multiple, 3);
+    let t = (a - 2.0 * b) / (sa * sa + 4.0 * sb * sb).sqrt();
+    assert!(t.abs() < 4.0, "two stars {a:e} ± {sa:e}, one star {b:e} ± {sb:e} (t = {t:.2})");
 }

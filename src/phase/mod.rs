@@ -167,30 +167,30 @@ mod tests {
         ]);
         for p in all() {
             for &mu in &mus {
-                let v = p.eval(mu);
+                let v = p.eval_at(mu, 550.0);
                 assert!(v.is_finite() && v >= 0.0, "{p:?} at mu = {mu}: {v}");
             }
             for u in [0.0, 1e-300, 0.5, 1.0 - f64::EPSILON, 1.0] {
-                let mu = p.sample_mu(u);
+                let mu = p.sample_mu(u, 550.0);
                 assert!(
-                    (-1.0..=1.0).contains(&mu) && p.eval(mu).is_finite(),
+                    (-1.0..=1.0).contains(&mu) && p.eval_at(mu, 550.0).is_finite(),
                     "{p:?} at u = {u}: {mu}"
                 );
             }
             // Exactly backward and forward directions through the vector interface.
             let d = DVec3::new(0.3, -0.4, 0.5).normalize();
-            assert!(p.pdf(d, -d).is_finite() && p.pdf(d, d).is_finite(), "{p:?}");
+            assert!(p.pdf(d, -d, 550.0).is_finite() && p.pdf(d, d, 550.0).is_finite(), "{p:?}");
         }
         // g = 0 is the isotropic limit everywhere, μ = −1 included.
         for mu in [-1.0, -0.5, 0.0, 1.0] {
             assert!(
-                (PhaseFunction::Liu { g: 0.0 }.eval(mu) - 0.25 / PI).abs() < 1e-15,
+                (PhaseFunction::Liu { g: 0.0 }.eval_at(mu, 550.0) - 0.25 / PI).abs() < 1e-15,
                 "{mu}"
             );
         }
         // The limit is continuous: g = 1e-8 differs from isotropic by O(g) away from μ = −1.
         let tiny = PhaseFunction::Liu { g: 1e-8 };
-        assert!((tiny.eval(-0.999) * 4.0 * PI - 1.0).abs() < 1e-6 && (tiny.eval(1.0) * 4.0 * PI - 1.0).abs() < 1e-6);
+        assert!((tiny.eval_at(-0.999, 550.0) * 4.0 * PI - 1.0).abs() < 1e-6 && (tiny.eval_at(1.0, 550.0) * 4.0 * PI - 1.0).abs() < 1e-6);
     }
 
     #[test]
