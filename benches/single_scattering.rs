@@ -4,8 +4,8 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use dusk::distance::DistanceSamplerKind;
-use dusk::integrator::{Integrator, PathSpectra};
 use dusk::integrator::single::single_scattering;
+use dusk::integrator::{Integrator, PathSpectra};
 use dusk::sampling::Stream;
 use dusk::scene::Scene;
 use dusk::spectral::SampledWavelengths;

@@ -1,9 +1,9 @@
 //! Command-line interface of the binary: `dusk render`, `dusk probe` (and the study commands).
 //! The library does not depend on it (nor on clap).
 
+use clap::{Args, Parser, Subcommand};
 use dusk::distance::DistanceSamplerKind;
 use dusk::integrator::IntegratorKind;
-use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
 /// dusk: a spectral path tracer for planetary atmospheres at twilight.

@@ -178,30 +178,159 @@ fn probe_prints_json_for_the_default_scene_and_a_file() {
     assert_eq!(v["sampler"], "nds");
 }
 
+/// A multiple-scattering render writes the layers `direct.*`, `single.*` and `multiple.*`,
+/// accumulated separately and summing to `R G B`; the printed multiply scattered share is that
+/// of the scattered light, the directly seen Sun excluded: near 29 % for the full model by day,
+/// with a Sun enlarged to 3° so that whole pixels see its disk.
 #[test]
 fn multiple_scattering_exr_has_per_order_layers() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("ms");
     let o = dusk(&[
         "render",
-        "scenes/fig9.toml",
+        "scenes/full-day.toml",
+        "--set",
+        "star.angular_radius_deg=3",
         "--width",
-        "12",
+        "32",
         "--height",
-        "6",
+        "16",
         "--spp",
-        "4",
+        "8",
         "--out",
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let ch = read_exr_channels(&dir.path().join("ms.exr"), &["G", "single.G", "multiple.G"]).unwrap();
-    for (i, ((t, s), m)) in ch[0].iter().zip(&ch[1]).zip(&ch[2]).enumerate() {
-        assert!((t - s - m).abs() <= 1e-5 * t.abs() + 1e-12, "pixel {i}");
+    let names = [
+        "R",
+        "G",
+        "B",
+        "direct.R",
+        "direct.G",
+        "direct.B",
+        "single.R",
+        "single.G",
+        "single.B",
+        "multiple.R",
+        "multiple.G",
+        "multiple.B",
+    ];
+    let ch = read_exr_channels(&dir.path().join("ms.exr"), &names).unwrap();
+    for c in 0..3 {
+        for i in 0..ch[0].len() {
+            let (t, d, s, m) = (ch[c][i], ch[3 + c][i], ch[6 + c][i], ch[9 + c][i]);
+            assert!(
+                (t - d - s - m).abs() <= 1e-5 * t.abs() + 1e-12,
+                "pixel {i} channel {c}: {t} vs {d} + {s} + {m}"
+            );
+        }
     }
-    assert!(ch[2].iter().any(|&v| v > 0.0), "no multiply scattered light at all");
+    let lum = |k: usize| -> f64 {
+        (0..ch[0].len())
+            .map(|i| 0.2126 * ch[k][i] as f64 + 0.7152 * ch[k + 1][i] as f64 + 0.0722 * ch[k + 2][i] as f64)
+            .sum()
+    };
+    let (direct, single, multiple) = (lum(3), lum(6), lum(9));
+    assert!(
+        direct > single + multiple,
+        "the Sun's disk should dominate the image: {direct} vs {single} + {multiple}"
+    );
+    let share = multiple / (single + multiple);
+    assert!((0.24..0.34).contains(&share), "multiply scattered share {share}");
+    let printed = String::from_utf8_lossy(&o.stdout);
+    let want = format!("{:.1} %", 100.0 * share);
+    assert!(printed.contains(&want), "printed {printed:?}, the layers give {want}");
     let meta = read_exr_metadata(&dir.path().join("ms.exr")).unwrap();
     assert!(meta.iter().any(|(k, v)| k == "dusk.integrator" && v == "multiple"));
+}
+
+/// Multiple-scattering renders and probes are bit-identical for any thread count.
+#[test]
+fn multiple_scattering_and_probe_are_identical_for_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut channels = Vec::new();
+    let mut probes = Vec::new();
+    for t in ["1", "2"] {
+        let out = dir.path().join(format!("t{t}"));
+        let o = dusk(&[
+            "render",
+            "scenes/fig8.toml",
+            "--threads",
+            t,
+            "--width",
+            "24",
+            "--height",
+            "12",
+            "--spp",
+            "4",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        channels.push(
+            read_exr_channels(
+                &dir.path().join(format!("t{t}.exr")),
+                &["R", "G", "B", "stderr.G", "single.G", "multiple.G"],
+            )
+            .unwrap(),
+        );
+        let p = dusk(&[
+            "probe",
+            "scenes/fig8.toml",
+            "--threads",
+            t,
+            "--samples",
+            "20000",
+            "--elevation",
+            "30",
+            "--json",
+        ]);
+        assert!(p.status.success(), "{}", stderr(&p));
+        let v: serde_json::Value = serde_json::from_slice(&p.stdout).unwrap();
+        probes.push((v["radiance"].as_f64().unwrap(), v["stderr"].as_f64().unwrap()));
+    }
+    let bits = |c: &Vec<Vec<f32>>| c.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&channels[0]), bits(&channels[1]));
+    assert!(channels[0][5].iter().any(|&v| v > 0.0));
+    assert_eq!(probes[0].0.to_bits(), probes[1].0.to_bits(), "{probes:?}");
+    assert_eq!(probes[0].1.to_bits(), probes[1].1.to_bits(), "{probes:?}");
+    assert!(probes[0].0 > 0.0);
+}
+
+/// Images too large for memory (or for 32-bit pixel indices) are refused before anything is
+/// allocated, with the key, the size and what is allowed; a NaN azimuth for probe likewise.
+#[test]
+fn oversized_images_and_nan_directions_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("big");
+    for (w, h) in [("65536", "65536"), ("1000000000", "1"), ("4294967295", "4294967295")] {
+        let o = dusk(&[
+            "render",
+            "scenes/fig5.toml",
+            "--width",
+            w,
+            "--height",
+            h,
+            "--spp",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{w}x{h}: {e}");
+        assert!(
+            e.contains("camera.width") && e.contains("GiB") && e.contains("allowed"),
+            "{e}"
+        );
+        assert_eq!(e.trim().lines().count(), 1, "{e}");
+        assert!(files_in(dir.path()).is_empty());
+    }
+    for flag in ["--azimuth", "--elevation"] {
+        let o = dusk(&["probe", flag, "nan", "--samples", "10"]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{flag}: {e}");
+        assert!(e.contains(flag) && e.contains("NaN"), "{e}");
+    }
 }
 
 #[test]

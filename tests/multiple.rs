@@ -1,5 +1,6 @@
-//! Multiple scattering: agreement with single scattering at max depth 1, with DISORT in the
-//! plane-parallel limit, and firefly behaviour of the light MIS.
+//! Multiple scattering: agreement with single scattering at max depth 1, the light MIS at the
+//! depth cut, and the ozone-blue twilight zenith (DISORT's plane-parallel check is in
+//! `tests/disort.rs`).
 
 use dusk::probe::probe;
 use dusk::scene::Scene;
@@ -48,7 +49,11 @@ fn depth_one_equals_single_scattering() {
             b.stderr
         );
         let r = a.reference.unwrap();
-        assert!(r > 0.0 && 4.0 * b.stderr <= 0.03 * r, "line {i}: {r:e} ± {:e}", b.stderr);
+        assert!(
+            r > 0.0 && 4.0 * b.stderr <= 0.03 * r,
+            "line {i}: {r:e} ± {:e}",
+            b.stderr
+        );
         assert!(
             (b.radiance - r).abs() <= 4.0 * b.stderr + 1e-4 * r,
             "line {i}: {} ± {} vs reference {r}",
@@ -99,83 +104,6 @@ fn light_mis_agrees_with_nee_alone_at_the_last_depth() {
             off.stderr
         );
     }
-}
-
-fn slab_scene(phase: &str, ssa: f64, tau: f64, sza: f64, camera_alt: f64, seed: u64) -> Scene {
-    let top = 10_000.0;
-    let text = format!(
-        r#"
-[planet]
-radius_m = 6.371e9
-ground_albedo = 0.0
-[star]
-elevation_deg = {el}
-irradiance = "unit"
-[atmosphere]
-top_altitude_m = {top}
-[[atmosphere.constituent]]
-name = "slab"
-density = {{ type = "constant", bottom_altitude_m = 0.0, top_altitude_m = {top} }}
-scattering = {{ type = "angstrom", coefficient_per_m = {s} }}
-absorption = {{ type = "angstrom", coefficient_per_m = {a} }}
-phase = {{ type = "{phase}" }}
-[camera]
-altitude_m = {camera_alt}
-[render]
-integrator = "multiple"
-max_depth = 200
-sampler = "shadow-aware"
-wavelength_nm = 550.0
-"#,
-        el = 90.0 - sza,
-        s = ssa * tau / top,
-        a = (1.0 - ssa) * tau / top,
-    );
-    Scene::from_str("slab.toml", &text, &[format!("render.seed={seed}")]).unwrap()
-}
-
-/// The plane-parallel limit (planet radius 6.371e9 m, a 10 km homogeneous slab over a black
-/// ground) against DISORT, 32 streams (`tests/data/disort/generate.py`): within 1 % plus
-/// 4 standard errors.
-#[test]
-fn plane_parallel_slab_matches_disort() {
-    let csv = include_str!("data/disort/reference.csv");
-    let mut n = 0;
-    for line in csv.lines().skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        let (phase, ssa, tau, sza) = (
-            f[1],
-            f[2].parse().unwrap(),
-            f[3].parse().unwrap(),
-            f[4].parse().unwrap(),
-        );
-        let (camera, el, az, want): (&str, f64, f64, f64) = (
-            f[5],
-            f[6].parse().unwrap(),
-            f[7].parse().unwrap(),
-            f[8].parse().unwrap(),
-        );
-        let alt = if camera == "ground" { 1.0 } else { 20_000.0 };
-        // A seed per case, so the cases' Monte Carlo errors are independent.
-        let s = slab_scene(phase, ssa, tau, sza, alt, n as u64 + 1);
-        let r = probe(&s, el, az, 550.0, 200_000);
-        let err = (r.radiance - want).abs();
-        eprintln!(
-            "{camera} {phase} el {el} az {az}: dusk {:.5e} ± {:.1e}, DISORT {want:.5e}, {:+.3} %",
-            r.radiance,
-            r.stderr,
-            100.0 * (r.radiance / want - 1.0)
-        );
-        assert!(
-            err <= 0.01 * want + 4.0 * r.stderr,
-            "{line}: dusk {:.5e} ± {:.1e} vs DISORT {want:.5e} ({:+.2} %)",
-            r.radiance,
-            r.stderr,
-            100.0 * (r.radiance / want - 1.0)
-        );
-        n += 1;
-    }
-    assert_eq!(n, 10);
 }
 
 /// The Hulburt effect in the Fig. 8 scene: at dusk ozone's Chappuis band darkens the zenith at

@@ -192,7 +192,11 @@ fn single_layer_agrees_with_a_single_scattering_render() {
 /// without changing its mean: against the balance heuristic, with different seeds.
 #[test]
 fn hero_weighting_works_for_multiple_scattering() {
-    let common = ["render.integrator=multiple", "render.spp=2048", "star.angular_radius_deg=2"];
+    let common = [
+        "render.integrator=multiple",
+        "render.spp=2048",
+        "star.angular_radius_deg=2",
+    ];
     let scene = |mis: &str, seed: u64| {
         let mut o: Vec<&str> = common.to_vec();
         let m = format!("render.mis={mis}");

@@ -201,5 +201,7 @@ fn interval(atm: &Atmosphere, ray: &Ray) -> Option<AtmosphereInterval> {
         albedo: 0.0,
     });
     let light = Light::DistantDisk(Star::new(0.0, 0.0, 0.01, Irradiance::Unit));
-    crate::world::World::new(atm.clone(), ground, vec![light]).unwrap().interval(ray)
+    crate::world::World::new(atm.clone(), ground, vec![light])
+        .unwrap()
+        .interval(ray)
 }

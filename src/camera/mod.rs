@@ -16,7 +16,11 @@ pub enum Projection {
     Fisheye { heading_deg: f64 },
     /// Perspective: looking along `heading_deg` at `pitch_deg` above the horizon, horizontal
     /// field of view `fov_deg`.
-    Pinhole { heading_deg: f64, pitch_deg: f64, fov_deg: f64 },
+    Pinhole {
+        heading_deg: f64,
+        pitch_deg: f64,
+        fov_deg: f64,
+    },
 }
 
 /// A camera generating primary rays for pixel positions.

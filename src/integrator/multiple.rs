@@ -121,8 +121,8 @@ pub fn multiple_scattering(
         // segment, the NEE sampler; a last segment under shadow-aware NEE needs neither.
         let (r0, mu0) = ray.origin_radius_mu();
         let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, iv.t0);
-        let full = (fly || sampler != DistanceSamplerKind::ShadowAware)
-            .then(|| atm.columns_r_mu(ra, mua, iv.t1 - iv.t0));
+        let full =
+            (fly || sampler != DistanceSamplerKind::ShadowAware).then(|| atm.columns_r_mu(ra, mua, iv.t1 - iv.t0));
         // Next-event estimation of a light along this segment.
         if let Some(n) = segment_nee(world, sampler, &ray, iv, ps, omega_u, u_nee, full.as_ref()) {
             let competing = if light_mis { q } else { 0.0 };
@@ -195,7 +195,8 @@ pub fn multiple_scattering(
                 if cos > 0.0 {
                     let to_light = Ray::new(x, omega);
                     let tau_light = atm.optical_depth_to_space(&to_light, &ps.k);
-                    let c = beta * tau_light.exp_neg() * ps.irradiance[li] * (albedo / PI * cos / (pmf * mis.combine(r)));
+                    let c =
+                        beta * tau_light.exp_neg() * ps.irradiance[li] * (albedo / PI * cos / (pmf * mis.combine(r)));
                     add(&mut out, depth, c);
                 }
                 beta *= albedo;

@@ -10,10 +10,10 @@
 //! option uses the disk centre alone.
 
 use crate::distance::shadow::lit_intervals;
+use crate::light::Light;
 use crate::math::quadrature::{gauss_legendre, integrate_many};
 use crate::math::{DVec3, Ray};
 use crate::sampling::warp::direction_about;
-use crate::light::Light;
 use crate::world::World;
 use std::f64::consts::PI;
 
@@ -49,10 +49,7 @@ pub fn disk_directions(light: &Light, rule: DiskRule) -> Vec<(DVec3, f64)> {
                 let theta = radius * v.sqrt();
                 for j in 0..azimuthal {
                     let phi = 2.0 * PI * (j as f64 + 0.5) / azimuthal as f64;
-                    out.push((
-                        direction_about(dir, theta.cos(), phi),
-                        0.5 * w[i] / azimuthal as f64,
-                    ));
+                    out.push((direction_about(dir, theta.cos(), phi), 0.5 * w[i] / azimuthal as f64));
                 }
             }
             out

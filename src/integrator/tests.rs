@@ -151,7 +151,15 @@ fn lit_hit_probability(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
     let Some(iv) = s.world.interval(ray) else {
         return 0.0;
     };
-    let prep = PreparedDistance::new(s.integrator.sampler(), atm, &ps.k, ray, iv, s.star().direction(), s.world.shadow_radius());
+    let prep = PreparedDistance::new(
+        s.integrator.sampler(),
+        atm,
+        &ps.k,
+        ray,
+        iv,
+        s.star().direction(),
+        s.world.shadow_radius(),
+    );
     let lit = lit_intervals(ray, iv.t0, iv.t1, s.star().direction(), atm.planet_radius);
     lit.intervals[..lit.count]
         .iter()
@@ -171,7 +179,15 @@ fn estimator_std(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
     let ps = PathSpectra::new(&s.world, SampledWavelengths::monochromatic(lambda));
     let iv = s.world.interval(ray).unwrap();
     let omega = s.star().direction();
-    let prep = PreparedDistance::new(s.integrator.sampler(), atm, &ps.k, ray, iv, omega, s.world.shadow_radius());
+    let prep = PreparedDistance::new(
+        s.integrator.sampler(),
+        atm,
+        &ps.k,
+        ray,
+        iv,
+        omega,
+        s.world.shadow_radius(),
+    );
     let mu = omega.dot(ray.dir);
     let g = |t: f64| {
         let x = ray.at(t);
@@ -291,7 +307,11 @@ fn brute_force(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
         let d = atm.densities(x.length());
         let (mut ss, mut st) = (0.0, 0.0);
         for c in 0..k.count {
-            ss += k.sigma_s[c][0] * d[c] * atm.constituents[c].phase.eval_at(s.star().direction().dot(ray.dir), lambda);
+            ss += k.sigma_s[c][0]
+                * d[c]
+                * atm.constituents[c]
+                    .phase
+                    .eval_at(s.star().direction().dot(ray.dir), lambda);
             st += k.sigma_t[c][0] * d[c];
         }
         (ss, st)
@@ -479,7 +499,9 @@ mod random_geometry {
 fn the_directly_seen_star_is_the_direct_layer() {
     use crate::math::quadrature::integrate;
     let s = line_scene(20.0, 1.0, &["render.integrator=multiple"]);
-    let Integrator::Multiple(m) = s.integrator else { unreachable!() };
+    let Integrator::Multiple(m) = s.integrator else {
+        unreachable!()
+    };
     let ray = Ray::new(s.camera_position(), s.star().direction());
     let ps = PathSpectra::new(&s.world, SampledWavelengths::monochromatic(550.0));
     let atm = &s.world.atmosphere;
@@ -488,13 +510,22 @@ fn the_directly_seen_star_is_the_direct_layer() {
     let want = (-tau).exp() / s.star().solid_angle();
     for i in 0..50 {
         let l = m.radiance_of(&s.world, &ray, &ps, &mut Stream::new(i, 0, 1));
-        assert!((l.layers.direct[0] / want - 1.0).abs() < 1e-6, "{:e} vs {want:e}", l.layers.direct[0]);
+        assert!(
+            (l.layers.direct[0] / want - 1.0).abs() < 1e-6,
+            "{:e} vs {want:e}",
+            l.layers.direct[0]
+        );
         // Scattered light is filed elsewhere; it is tiny next to the disk's radiance.
         assert!(l.layers.single[0] < 1e-3 * want && l.layers.multiple[0] < 1e-3 * want);
     }
     // Looking away from the disk, there is no direct light.
     let away = line_ray(&s, 20.0, 180.0);
-    assert_eq!(m.radiance_of(&s.world, &away, &ps, &mut Stream::new(0, 0, 1)).layers.direct[0], 0.0);
+    assert_eq!(
+        m.radiance_of(&s.world, &away, &ps, &mut Stream::new(0, 0, 1))
+            .layers
+            .direct[0],
+        0.0
+    );
 }
 
 /// A world with two identical stars in the same place gives twice the radiance of one: the
@@ -538,5 +569,8 @@ fn two_identical_stars_give_twice_the_light() {
     let (a, sa) = stats(&two, &multiple, 2);
     let (b, sb) = stats(&one.world, &multiple, 3);
     let t = (a - 2.0 * b) / (sa * sa + 4.0 * sb * sb).sqrt();
-    assert!(t.abs() < 4.0, "two stars {a:e} ± {sa:e}, one star {b:e} ± {sb:e} (t = {t:.2})");
+    assert!(
+        t.abs() < 4.0,
+        "two stars {a:e} ± {sa:e}, one star {b:e} ± {sb:e} (t = {t:.2})"
+    );
 }

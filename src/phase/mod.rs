@@ -179,7 +179,10 @@ mod tests {
             }
             // Exactly backward and forward directions through the vector interface.
             let d = DVec3::new(0.3, -0.4, 0.5).normalize();
-            assert!(p.pdf(d, -d, 550.0).is_finite() && p.pdf(d, d, 550.0).is_finite(), "{p:?}");
+            assert!(
+                p.pdf(d, -d, 550.0).is_finite() && p.pdf(d, d, 550.0).is_finite(),
+                "{p:?}"
+            );
         }
         // g = 0 is the isotropic limit everywhere, μ = −1 included.
         for mu in [-1.0, -0.5, 0.0, 1.0] {
@@ -190,7 +193,10 @@ mod tests {
         }
         // The limit is continuous: g = 1e-8 differs from isotropic by O(g) away from μ = −1.
         let tiny = PhaseFunction::Liu { g: 1e-8 };
-        assert!((tiny.eval_at(-0.999, 550.0) * 4.0 * PI - 1.0).abs() < 1e-6 && (tiny.eval_at(1.0, 550.0) * 4.0 * PI - 1.0).abs() < 1e-6);
+        assert!(
+            (tiny.eval_at(-0.999, 550.0) * 4.0 * PI - 1.0).abs() < 1e-6
+                && (tiny.eval_at(1.0, 550.0) * 4.0 * PI - 1.0).abs() < 1e-6
+        );
     }
 
     #[test]
@@ -228,7 +234,10 @@ mod tests {
             let samples: Vec<[f64; 2]> = (0..200_000)
                 .map(|_| {
                     let smp = p.sample(dir_in, s.uniform2(), 550.0);
-                    assert!((smp.pdf - p.pdf(dir_in, smp.dir, 550.0)).abs() <= 1e-9 * smp.pdf, "{p:?}");
+                    assert!(
+                        (smp.pdf - p.pdf(dir_in, smp.dir, 550.0)).abs() <= 1e-9 * smp.pdf,
+                        "{p:?}"
+                    );
                     let l = frame.to_local(smp.dir);
                     [l.z.clamp(-1.0, 1.0), l.y.atan2(l.x)]
                 })

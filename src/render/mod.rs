@@ -38,7 +38,10 @@ pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, prog
                 for x in tx..(tx + TILE).min(w) {
                     let index = y as usize * w as usize + x as usize;
                     let mut stats = film_ref.pixels[index];
-                    let mut layers = film_ref.layers.as_ref().map_or([PixelStats::default(); 3], |l| l[index]);
+                    let mut layers = film_ref
+                        .layers
+                        .as_ref()
+                        .map_or([PixelStats::default(); 3], |l| l[index]);
                     for s in first..end {
                         let mut st = Stream::new(index as u64, s as u64, seed);
                         let u_film = st.uniform2();

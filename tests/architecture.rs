@@ -1,0 +1,198 @@
+//! The library's structure, checked from its source: the module graph (who names whom with
+//! `crate::…` outside test code) has no cycle; nothing outside `src/scene/` touches the scene
+//! file's schema (`.file.`); the command line (clap) lives in the binary only.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// The top-level module a source file belongs to (`src/atmosphere/chapman.rs` → `atmosphere`).
+fn module_of(path: &Path) -> String {
+    let rel = path.strip_prefix("src").unwrap();
+    let first = rel
+        .components()
+        .next()
+        .unwrap()
+        .as_os_str()
+        .to_string_lossy()
+        .into_owned();
+    first.trim_end_matches(".rs").to_string()
+}
+
+/// The file's text without its test code: `tests.rs` files are skipped, and a file's text ends
+/// at its first `#[cfg(test)]`.
+fn library_code(path: &Path) -> Option<String> {
+    if path.file_name().is_some_and(|n| n == "tests.rs") {
+        return None;
+    }
+    let text = std::fs::read_to_string(path).unwrap();
+    Some(match text.find("#[cfg(test)]") {
+        Some(i) => text[..i].to_string(),
+        None => text,
+    })
+}
+
+/// Modules named as `crate::name` in `code` (a comment's mention counts too: also a dependency).
+fn named_modules(code: &str) -> BTreeSet<String> {
+    let mut out = BTreeSet::new();
+    let mut rest = code;
+    while let Some(i) = rest.find("crate::") {
+        rest = &rest[i + 7..];
+        let name: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+        if !name.is_empty() {
+            out.insert(name);
+        }
+    }
+    out
+}
+
+fn files() -> Vec<PathBuf> {
+    let mut f = Vec::new();
+    rust_files(Path::new("src"), &mut f);
+    f.sort();
+    f
+}
+
+/// The library's module graph, without the binary (`main.rs`, `cli.rs`) and the crate root.
+fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
+    let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for f in files() {
+        let m = module_of(&f);
+        if ["main", "cli", "lib"].contains(&m.as_str()) {
+            continue;
+        }
+        let Some(code) = library_code(&f) else { continue };
+        let deps = graph.entry(m.clone()).or_default();
+        for d in named_modules(&code) {
+            if d != m && !["named_enum", "CliError", "set_threads"].contains(&d.as_str()) {
+                deps.insert(d);
+            }
+        }
+    }
+    graph
+}
+
+/// A cycle of the graph, if it has one (depth-first search with colours).
+fn find_cycle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
+    fn visit(
+        n: &str,
+        g: &BTreeMap<String, BTreeSet<String>>,
+        state: &mut BTreeMap<String, u8>,
+        stack: &mut Vec<String>,
+    ) -> Option<Vec<String>> {
+        state.insert(n.to_string(), 1);
+        stack.push(n.to_string());
+        for d in g.get(n).into_iter().flatten() {
+            match state.get(d.as_str()).copied().unwrap_or(0) {
+                1 => {
+                    let i = stack.iter().position(|s| s == d).unwrap();
+                    let mut c = stack[i..].to_vec();
+                    c.push(d.clone());
+                    return Some(c);
+                }
+                0 => {
+                    if let Some(c) = visit(d, g, state, stack) {
+                        return Some(c);
+                    }
+                }
+                _ => {}
+            }
+        }
+        stack.pop();
+        state.insert(n.to_string(), 2);
+        None
+    }
+    let mut state = BTreeMap::new();
+    for n in graph.keys() {
+        if state.get(n.as_str()).copied().unwrap_or(0) == 0 {
+            let mut stack = Vec::new();
+            if let Some(c) = visit(n, graph, &mut state, &mut stack) {
+                return Some(c);
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn the_module_graph_has_no_cycle() {
+    let graph = module_graph();
+    // The layers the README describes, bottom to top.
+    for m in [
+        "math",
+        "atmosphere",
+        "light",
+        "ground",
+        "world",
+        "distance",
+        "integrator",
+        "scene",
+        "render",
+    ] {
+        assert!(graph.contains_key(m), "no module {m}: {:?}", graph.keys());
+    }
+    assert!(graph["integrator"].contains("world") && graph["scene"].contains("world"));
+    if let Some(c) = find_cycle(&graph) {
+        panic!("module cycle: {}", c.join(" → "));
+    }
+    // Below the scene nothing imports it; the integrators know only the world.
+    for m in [
+        "math",
+        "atmosphere",
+        "light",
+        "ground",
+        "world",
+        "distance",
+        "integrator",
+        "camera",
+        "film",
+    ] {
+        assert!(!graph[m].contains("scene"), "{m} imports scene");
+    }
+    // The search itself sees a cycle when there is one.
+    let mut g = graph.clone();
+    g.get_mut("math").unwrap().insert("render".into());
+    assert!(find_cycle(&g).is_some());
+}
+
+#[test]
+fn nothing_outside_scene_touches_the_scene_file() {
+    for f in files() {
+        if f.starts_with("src/scene") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&f).unwrap();
+        for (i, line) in text.lines().enumerate() {
+            assert!(
+                !line.contains(".file.") && !line.contains("scene.file"),
+                "{}:{}: {line}",
+                f.display(),
+                i + 1
+            );
+        }
+    }
+}
+
+#[test]
+fn the_library_does_not_use_clap() {
+    for f in files() {
+        let m = module_of(&f);
+        if m == "main" || m == "cli" {
+            continue;
+        }
+        let text = std::fs::read_to_string(&f).unwrap();
+        assert!(!text.contains("clap"), "{} mentions clap", f.display());
+        assert!(!text.contains("crate::cli"), "{} imports the CLI", f.display());
+    }
+    assert!(!std::fs::read_to_string("src/lib.rs").unwrap().contains("mod cli"));
+}
