@@ -181,7 +181,7 @@ impl Scene {
                  at most {} GiB are allowed (about {} pixels)",
                 c.width,
                 c.height,
-                (pixels * per_pixel) as f64 / (1u64 << 30) as f64,
+                pixels as f64 * per_pixel as f64 / (1u64 << 30) as f64,
                 FILM_MEMORY_BUDGET >> 30,
                 FILM_MEMORY_BUDGET / per_pixel
             )));

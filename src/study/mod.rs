@@ -49,7 +49,10 @@ pub fn parse_samplers(list: &str) -> Result<Vec<crate::distance::DistanceSampler
         .map(crate::distance::DistanceSamplerKind::parse)
         .collect::<Result<_, _>>()?;
     if v.is_empty() {
-        return Err("--samplers: name at least one sampler (free-flight, nds, shadow-aware)".into());
+        return Err(format!(
+            "--samplers: name at least one sampler (allowed are {})",
+            crate::distance::DistanceSamplerKind::allowed()
+        ));
     }
     Ok(v)
 }
