@@ -27,12 +27,13 @@ pub enum DensityProfile {
         scale_height_m: f64,
         #[serde(default)]
         reference_altitude_m: f64,
-        /// Lowest altitude of the layer (m); `None`: no lower bound.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        bottom_altitude_m: Option<f64>,
-        /// Top of the layer (m); `None`: no upper bound.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        top_altitude_m: Option<f64>,
+        /// Lowest altitude of the layer (m); left out: no lower bound (−∞ at run time, so the
+        /// hot path needs no `Option`; scene files may not write infinities themselves).
+        #[serde(default = "neg_inf", skip_serializing_if = "is_infinite")]
+        bottom_altitude_m: f64,
+        /// Top of the layer (m); left out: no upper bound.
+        #[serde(default = "pos_inf", skip_serializing_if = "is_infinite")]
+        top_altitude_m: f64,
     },
     Constant {
         bottom_altitude_m: f64,
@@ -43,6 +44,16 @@ pub enum DensityProfile {
         peak_altitude_m: f64,
         top_altitude_m: f64,
     },
+}
+
+fn neg_inf() -> f64 {
+    f64::NEG_INFINITY
+}
+fn pos_inf() -> f64 {
+    f64::INFINITY
+}
+fn is_infinite(x: &f64) -> bool {
+    x.is_infinite()
 }
 
 /// `Err("key = value: allowed")` unless `ok`.
@@ -65,8 +76,8 @@ impl DensityProfile {
         DensityProfile::Exponential {
             scale_height_m,
             reference_altitude_m: 0.0,
-            bottom_altitude_m: None,
-            top_altitude_m: None,
+            bottom_altitude_m: f64::NEG_INFINITY,
+            top_altitude_m: f64::INFINITY,
         }
     }
 
@@ -88,33 +99,27 @@ impl DensityProfile {
                     "must be a positive finite number of metres",
                 )?;
                 finite_altitude("reference_altitude_m", reference_altitude_m)?;
-                if let Some(b) = bottom_altitude_m {
-                    check(
-                        b.is_finite(),
-                        "bottom_altitude_m",
-                        b,
-                        "must be a finite altitude in metres (leave it out for no lower bound)",
-                    )?;
-                }
-                if let Some(t) = top_altitude_m {
-                    check(
-                        t.is_finite(),
-                        "top_altitude_m",
-                        t,
-                        "must be a finite altitude in metres (leave it out for no upper bound)",
-                    )?;
-                }
-                if let (Some(b), Some(t)) = (bottom_altitude_m, top_altitude_m) {
-                    check(
-                        t > b,
-                        "top_altitude_m",
-                        t,
-                        &format!("must be above bottom_altitude_m = {b}"),
-                    )?;
-                }
+                check(
+                    bottom_altitude_m < f64::INFINITY,
+                    "bottom_altitude_m",
+                    bottom_altitude_m,
+                    "must be a finite altitude in metres (leave it out for no lower bound)",
+                )?;
+                check(
+                    top_altitude_m > f64::NEG_INFINITY,
+                    "top_altitude_m",
+                    top_altitude_m,
+                    "must be a finite altitude in metres (leave it out for no upper bound)",
+                )?;
+                check(
+                    top_altitude_m > bottom_altitude_m,
+                    "top_altitude_m",
+                    top_altitude_m,
+                    &format!("must be above bottom_altitude_m = {bottom_altitude_m}"),
+                )?;
                 // Rays stay above the ground (altitude 0), where the density is largest at the
                 // layer's lowest point.
-                let lowest = bottom_altitude_m.unwrap_or(0.0).max(0.0);
+                let lowest = bottom_altitude_m.max(0.0);
                 let limit = lowest + MAX_E_FOLDS * scale_height_m;
                 check(
                     reference_altitude_m < limit,
@@ -170,11 +175,8 @@ impl DensityProfile {
                 bottom_altitude_m,
                 top_altitude_m,
                 ..
-            } => (
-                bottom_altitude_m.unwrap_or(f64::NEG_INFINITY),
-                top_altitude_m.unwrap_or(f64::INFINITY),
-            ),
-            DensityProfile::Constant {
+            }
+            | DensityProfile::Constant {
                 bottom_altitude_m,
                 top_altitude_m,
             }
@@ -327,8 +329,8 @@ mod tests {
         let bounded = DensityProfile::Exponential {
             scale_height_m: 8000.0,
             reference_altitude_m: 11_000.0,
-            bottom_altitude_m: Some(11_000.0),
-            top_altitude_m: Some(60_000.0),
+            bottom_altitude_m: 11_000.0,
+            top_altitude_m: 60_000.0,
         };
         for p in [tent, slab, bounded] {
             for (r0, mu0, len) in [
@@ -371,10 +373,14 @@ mod tests {
         assert!(e.contains("peak_altitude_m"), "{e}");
     }
 
-    /// Every field rejects NaN and ±inf with a message that starts `field = value:`.
+    /// Every field rejects NaN and ±inf with a message that starts `field = value:` — except an
+    /// exponential layer's −∞ bottom and +∞ top, which mean "unbounded" (the values its bounds
+    /// take when left out; a scene file cannot write them, see `scene::first_non_finite`).
     #[test]
     fn every_field_rejects_non_finite_values() {
-        let exp = |h: f64, r: f64, b: Option<f64>, t: Option<f64>| DensityProfile::Exponential {
+        const NONE_B: f64 = f64::NEG_INFINITY;
+        const NONE_T: f64 = f64::INFINITY;
+        let exp = |h: f64, r: f64, b: f64, t: f64| DensityProfile::Exponential {
             scale_height_m: h,
             reference_altitude_m: r,
             bottom_altitude_m: b,
@@ -382,10 +388,10 @@ mod tests {
         };
         for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let cases: [(&str, DensityProfile); 9] = [
-                ("scale_height_m", exp(x, 0.0, None, None)),
-                ("reference_altitude_m", exp(8000.0, x, None, None)),
-                ("bottom_altitude_m", exp(8000.0, 0.0, Some(x), None)),
-                ("top_altitude_m", exp(8000.0, 0.0, None, Some(x))),
+                ("scale_height_m", exp(x, 0.0, NONE_B, NONE_T)),
+                ("reference_altitude_m", exp(8000.0, x, NONE_B, NONE_T)),
+                ("bottom_altitude_m", exp(8000.0, 0.0, if x == NONE_B { f64::NAN } else { x }, NONE_T)),
+                ("top_altitude_m", exp(8000.0, 0.0, NONE_B, if x == NONE_T { f64::NAN } else { x })),
                 (
                     "bottom_altitude_m",
                     DensityProfile::Constant {
@@ -427,12 +433,12 @@ mod tests {
             ];
             for (field, p) in cases {
                 let e = p.validate().unwrap_err();
-                assert!(e.starts_with(&format!("{field} = {x}: ")), "{p:?}: {e}");
+                assert!(e.starts_with(&format!("{field} = ")) && e.contains(": "), "{p:?}: {e}");
             }
         }
         // Meaningless values: an empty layer, an overflowing density.
         for p in [
-            exp(8000.0, 0.0, Some(5.0), Some(5.0)),
+            exp(8000.0, 0.0, 5.0, 5.0),
             DensityProfile::Constant {
                 bottom_altitude_m: 5.0,
                 top_altitude_m: 5.0,
@@ -445,13 +451,13 @@ mod tests {
         ] {
             assert!(p.validate().unwrap_err().starts_with("top_altitude_m = "), "{p:?}");
         }
-        let e = exp(8000.0, 6e6, None, None).validate().unwrap_err();
+        let e = exp(8000.0, 6e6, NONE_B, NONE_T).validate().unwrap_err();
         assert!(
             e.starts_with("reference_altitude_m = 6000000: ") && e.contains("overflows"),
             "{e}"
         );
         // Just inside the limit the density at the layer's lowest point is still finite.
-        let p = exp(8000.0, 5.5e6, Some(1000.0), None);
+        let p = exp(8000.0, 5.5e6, 1000.0, NONE_T);
         assert!(p.validate().is_ok() && p.density(1000.0).is_finite());
         assert!(DensityProfile::exponential(8000.0).validate().is_ok());
     }

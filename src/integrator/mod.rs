@@ -180,7 +180,9 @@ impl PathSpectra {
     pub fn new(world: &World, wl: SampledWavelengths) -> Self {
         let mut irradiance = [SampledSpectrum::zero(); MAX_LIGHTS];
         for (i, l) in world.lights().iter().enumerate() {
-            irradiance[i] = wl.eval(|x| l.irradiance(x));
+            irradiance[i] = match l {
+                crate::light::Light::DistantDisk(s) => wl.eval(|x| s.irradiance.eval(x)),
+            };
         }
         PathSpectra {
             wl,

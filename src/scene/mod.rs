@@ -98,6 +98,10 @@ impl Scene {
         for o in overrides {
             apply_override(&mut value, o).map_err(|e| SceneError(format!("{source}: --set {o}: {e}")))?;
         }
+        // No key may be NaN or infinite (TOML can write both); the message names its path.
+        if let Some((key, v)) = first_non_finite(&value, "") {
+            return Err(SceneError(format!("{source}: {key} = {v}: must be a finite number")));
+        }
         let file: SceneFile = toml::Value::Table(value)
             .try_into()
             .map_err(|e: toml::de::Error| SceneError(format!("{source}: {}", one_line(&e.to_string()))))?;
@@ -262,6 +266,23 @@ impl Scene {
     pub fn view_direction(&self, elevation_deg: f64, azimuth_deg: f64) -> DVec3 {
         crate::light::star::direction_from_elevation_azimuth(elevation_deg, self.file.star.azimuth_deg + azimuth_deg)
     }
+}
+
+/// The dotted path (list entries by index, as in `--set`) and value of the first float in the
+/// parse tree that is NaN or infinite.
+fn first_non_finite(table: &toml::Table, prefix: &str) -> Option<(String, f64)> {
+    fn walk(v: &toml::Value, path: String) -> Option<(String, f64)> {
+        match v {
+            toml::Value::Float(x) if !x.is_finite() => Some((path, *x)),
+            toml::Value::Table(t) => first_non_finite(t, &path),
+            toml::Value::Array(a) => a.iter().enumerate().find_map(|(i, x)| walk(x, format!("{path}.{i}"))),
+            _ => None,
+        }
+    }
+    table.iter().find_map(|(k, v)| {
+        let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        walk(v, path)
+    })
 }
 
 /// toml's messages span several lines (with a source excerpt); keep the essential line(s).

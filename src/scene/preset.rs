@@ -58,8 +58,8 @@ pub fn full_constituents(a: &AtmosphereSection) -> Vec<Constituent> {
             profile: DensityProfile::Exponential {
                 scale_height_m: h,
                 reference_altitude_m: reference,
-                bottom_altitude_m: Some(bottom * 1000.0),
-                top_altitude_m: Some(top * 1000.0),
+                bottom_altitude_m: bottom * 1000.0,
+                top_altitude_m: top * 1000.0,
             },
             scattering: Some(SpectralCoefficient::Rayleigh { number_density_m3: n0 }),
             absorption: None,
