@@ -217,8 +217,8 @@ fn multiple_scattering_exr_has_per_order_layers() {
     ];
     let ch = read_exr_channels(&dir.path().join("ms.exr"), &names).unwrap();
     for c in 0..3 {
-        for i in 0..ch[0].len() {
-            let (t, d, s, m) = (ch[c][i], ch[3 + c][i], ch[6 + c][i], ch[9 + c][i]);
+        for (i, &t) in ch[c].iter().enumerate() {
+            let (d, s, m) = (ch[3 + c][i], ch[6 + c][i], ch[9 + c][i]);
             assert!(
                 (t - d - s - m).abs() <= 1e-5 * t.abs() + 1e-12,
                 "pixel {i} channel {c}: {t} vs {d} + {s} + {m}"

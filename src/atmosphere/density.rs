@@ -390,8 +390,14 @@ mod tests {
             let cases: [(&str, DensityProfile); 9] = [
                 ("scale_height_m", exp(x, 0.0, NONE_B, NONE_T)),
                 ("reference_altitude_m", exp(8000.0, x, NONE_B, NONE_T)),
-                ("bottom_altitude_m", exp(8000.0, 0.0, if x == NONE_B { f64::NAN } else { x }, NONE_T)),
-                ("top_altitude_m", exp(8000.0, 0.0, NONE_B, if x == NONE_T { f64::NAN } else { x })),
+                (
+                    "bottom_altitude_m",
+                    exp(8000.0, 0.0, if x == NONE_B { f64::NAN } else { x }, NONE_T),
+                ),
+                (
+                    "top_altitude_m",
+                    exp(8000.0, 0.0, NONE_B, if x == NONE_T { f64::NAN } else { x }),
+                ),
                 (
                     "bottom_altitude_m",
                     DensityProfile::Constant {

@@ -280,7 +280,11 @@ fn first_non_finite(table: &toml::Table, prefix: &str) -> Option<(String, f64)> 
         }
     }
     table.iter().find_map(|(k, v)| {
-        let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        let path = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
         walk(v, path)
     })
 }
