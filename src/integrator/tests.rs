@@ -140,10 +140,29 @@ fn estimate_to(
     }
 }
 
+/// The scene's distance sampler on `iv` of `ray`, prepared for the star's disk centre.
+fn centre_sampler(
+    s: &Scene,
+    ray: &Ray,
+    ps: &PathSpectra,
+    iv: crate::atmosphere::AtmosphereInterval,
+) -> crate::distance::PreparedDistance {
+    let atm = &s.world.atmosphere;
+    let dir = s.star().direction();
+    crate::distance::PreparedDistance::new(
+        s.integrator.sampler(),
+        atm,
+        &ps.k,
+        ray,
+        iv,
+        dir,
+        s.world.shadow_radius(),
+    )
+}
+
 /// Probability that the scene's distance sampler lands in the truly lit part of the ray (star
 /// at the disk centre).
 fn lit_hit_probability(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
-    use crate::distance::PreparedDistance;
     use crate::distance::shadow::lit_intervals;
     use crate::math::quadrature::integrate;
     let atm = &s.world.atmosphere;
@@ -151,15 +170,7 @@ fn lit_hit_probability(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
     let Some(iv) = s.world.interval(ray) else {
         return 0.0;
     };
-    let prep = PreparedDistance::new(
-        s.integrator.sampler(),
-        atm,
-        &ps.k,
-        ray,
-        iv,
-        s.star().direction(),
-        s.world.shadow_radius(),
-    );
+    let prep = centre_sampler(s, ray, &ps, iv);
     let lit = lit_intervals(ray, iv.t0, iv.t1, s.star().direction(), atm.planet_radius);
     lit.intervals[..lit.count]
         .iter()
@@ -172,22 +183,13 @@ fn lit_hit_probability(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
 /// `g = T σ_s p T_star V E`. Deterministic, so it sees the rare large samples that a finite
 /// Monte Carlo run of NDS or free flight may miss.
 fn estimator_std(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
-    use crate::distance::PreparedDistance;
     use crate::distance::shadow::lit_intervals;
     use crate::math::quadrature::integrate;
     let atm = &s.world.atmosphere;
     let ps = PathSpectra::new(&s.world, SampledWavelengths::monochromatic(lambda));
     let iv = s.world.interval(ray).unwrap();
     let omega = s.star().direction();
-    let prep = PreparedDistance::new(
-        s.integrator.sampler(),
-        atm,
-        &ps.k,
-        ray,
-        iv,
-        omega,
-        s.world.shadow_radius(),
-    );
+    let prep = centre_sampler(s, ray, &ps, iv);
     let mu = omega.dot(ray.dir);
     let g = |t: f64| {
         let x = ray.at(t);
