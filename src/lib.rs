@@ -9,7 +9,7 @@
 //! [`phase`] (phase functions), [`atmosphere`] (analytic optical depth and its inverse),
 //! [`light`] and [`ground`] (behind enum interfaces), [`world`] (atmosphere, ground and
 //! lights), [`distance`] (the distance samplers), [`integrator`], [`camera`], [`film`],
-//! [`render`], [`probe`] and [`study`] on top, and [`scene`], which parses scene files and
+//! [`render`], [`probe`] and [`study`] on top, and [`scene`], which parses the TOML scenes and
 //! builds the runtime objects. The command line lives in the binary, not here. SI units throughout; wavelengths in nm.
 
 // Comparisons like `!(x > 0.0)` are deliberate: they reject NaN along with the out-of-range

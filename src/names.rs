@@ -1,7 +1,7 @@
 //! Names of the enum-valued settings, derived from the enums themselves: [`named_enum!`]
-//! gives an enum its list of variants (`ALL`), each variant's scene-file / CLI name, a parser
+//! gives an enum its list of variants (`ALL`), each variant's TOML / CLI name, a parser
 //! whose error lists every allowed name, and `Display`. The names are the ones serde uses for
-//! the scene file (`rename_all = "kebab-case"`); a test checks they agree.
+//! the TOML (`rename_all = "kebab-case"`); a test checks they agree.
 
 /// Implements `ALL`, `name`, `parse`, `allowed` and `Display` for a fieldless enum.
 #[macro_export]
@@ -11,7 +11,7 @@ macro_rules! named_enum {
             /// Every variant, in documentation order.
             pub const ALL: [$ty; [$($name),+].len()] = [$(<$ty>::$variant),+];
 
-            /// The name used in scene files and on the command line.
+            /// The name used in the TOML and on the command line.
             pub fn name(self) -> &'static str {
                 match self {
                     $(<$ty>::$variant => $name),+
@@ -57,7 +57,7 @@ mod tests {
     }
 
     #[test]
-    fn names_agree_with_the_scene_file_and_parse_back() {
+    fn names_agree_with_the_toml_and_parse_back() {
         for k in DistanceSamplerKind::ALL {
             assert_eq!(serde_name(k), k.name());
             assert_eq!(DistanceSamplerKind::parse(k.name()), Ok(k));

@@ -173,8 +173,15 @@ fn nothing_outside_scene_touches_the_scene_file() {
         }
         let text = std::fs::read_to_string(&f).unwrap();
         for (i, line) in text.lines().enumerate() {
+            // As `grep "scene.file\|\.file\."`: any one character between "scene" and "file".
+            let scene_any_file = line.match_indices("scene").any(|(j, _)| {
+                let rest = &line[j + 5..];
+                rest.chars()
+                    .next()
+                    .is_some_and(|c| rest[c.len_utf8()..].starts_with("file"))
+            });
             assert!(
-                !line.contains(".file.") && !line.contains("scene.file"),
+                !line.contains(".file.") && !scene_any_file,
                 "{}:{}: {line}",
                 f.display(),
                 i + 1

@@ -28,7 +28,7 @@ pub enum DensityProfile {
         #[serde(default)]
         reference_altitude_m: f64,
         /// Lowest altitude of the layer (m); left out: no lower bound (−∞ at run time, so the
-        /// hot path needs no `Option`; scene files may not write infinities themselves).
+        /// hot path needs no `Option`; a TOML file may not write infinities itself).
         #[serde(default = "neg_inf", skip_serializing_if = "is_infinite")]
         bottom_altitude_m: f64,
         /// Top of the layer (m); left out: no upper bound.
@@ -375,7 +375,7 @@ mod tests {
 
     /// Every field rejects NaN and ±inf with a message that starts `field = value:` — except an
     /// exponential layer's −∞ bottom and +∞ top, which mean "unbounded" (the values its bounds
-    /// take when left out; a scene file cannot write them, see `scene::first_non_finite`).
+    /// take when left out; the TOML cannot write them, see `scene::first_non_finite`).
     #[test]
     fn every_field_rejects_non_finite_values() {
         const NONE_B: f64 = f64::NEG_INFINITY;

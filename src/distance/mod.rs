@@ -24,7 +24,7 @@ use crate::spectral::SampledSpectrum;
 use serde::{Deserialize, Serialize};
 use shadow::{LitIntervals, ShadowCase, lit_intervals};
 
-/// The distance-sampling technique, by its scene-file / CLI name.
+/// The distance-sampling technique, by its TOML / CLI name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum DistanceSamplerKind {

@@ -3,7 +3,7 @@
 //! and compare all call [`Integrator::radiance`]; the deterministic reference lives beside them.
 //!
 //! An integrator sees the runtime [`World`] (atmosphere, ground, lights), a ray, the path's
-//! wavelengths and a random stream — never the scene file.
+//! wavelengths and a random stream — never the TOML schema.
 
 pub mod multiple;
 pub mod reference;
@@ -42,7 +42,7 @@ impl HeroMis {
     }
 }
 
-/// Which light transport to compute (the scene file's `render.integrator`).
+/// Which light transport to compute (`render.integrator` in the TOML).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum IntegratorKind {

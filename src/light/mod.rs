@@ -1,7 +1,7 @@
 //! Light sources, behind one interface: [`Light`], an enum with one dispatch point per query
 //! (pbrt-v4's tagged-pointer idea without the pointer). Today's only variant is a distant star
 //! seen as a uniform disk; a second light (a Moon) or another kind is a new variant here and a
-//! new table in the scene file, nothing else.
+//! new table in the TOML schema, nothing else.
 //!
 //! Every light answers what next-event estimation and MIS need: a direction sample and its
 //! pdf, whether a direction sees it, and its spectral irradiance at the top of the atmosphere.

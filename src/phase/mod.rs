@@ -37,7 +37,7 @@ pub struct PhaseSample {
     pub pdf: f64,
 }
 
-/// The phase functions dusk supports; scene files name them by `type`.
+/// The phase functions dusk supports; the TOML names them by `type`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum PhaseFunction {
