@@ -58,6 +58,8 @@ const CASES: &[(&str, &[&str])] = &[
     ("render.seed", NONE),
     ("render.exposure_ev", NONE),
     ("render.max_depth", NONE),
+    ("render.star_directed_fraction", NONE),
+    ("render.star_directed_g", NONE),
     ("atmosphere.constituent.0.density.scale_height_m", NONE),
     ("atmosphere.constituent.0.density.reference_altitude_m", NONE),
     ("atmosphere.constituent.0.density.bottom_altitude_m", NONE),

@@ -137,3 +137,66 @@ fn ozone_keeps_the_twilight_zenith_blue() {
         b.radiance
     );
 }
+
+/// Lines of sight in the full model (`scenes/fig8.toml`): star elevation, camera altitude,
+/// view elevation, view azimuth, paths per estimator, and the largest 4σ of the difference
+/// (Welch's denominator) relative to the baseline's value that the test accepts, so that it
+/// keeps its power. From the ground the baseline's heavy tail in deep twilight allows only a
+/// loose check in a test's time (about ±30 % at −12° towards the star; at −18° only a gross
+/// bias would show: the zenith would need ≳ 10⁹ paths for 5 %); from 400 km, where the limb is
+/// lit, −12° and −18° are pinned to a few per cent.
+const TWILIGHT_LINES: [(f64, f64, f64, f64, u64, f64); 7] = [
+    (-5.711, 1.0, 90.0, 0.0, 400_000, 0.15),
+    (-5.711, 1.0, 5.0, 0.0, 100_000, 0.08),
+    (-12.0, 1.0, 5.0, 0.0, 200_000, 0.5),
+    (-12.0, 400_000.0, -19.0, 0.0, 50_000, 0.04),
+    (-18.0, 400_000.0, -19.0, 0.0, 50_000, 0.04),
+    (-18.0, 400_000.0, -19.5, 90.0, 100_000, 0.8),
+    (-18.0, 1.0, 20.0, 0.0, 100_000, 4.0),
+];
+
+/// The star-directed direction mixture (one-sample MIS of the phase function with a lobe about
+/// the star) is unbiased: it agrees with the baseline (different seeds, Welch's t-test) on seven
+/// lines of sight at dusk and in deep twilight, with the default α = 0.3, g = 0.9, and with a
+/// wide, frequent lobe (α = 0.6, g = 0.5) towards the star at dusk.
+#[test]
+fn star_directed_agrees_with_the_baseline() {
+    let path = std::path::Path::new("scenes/fig8.toml");
+    let scene = |star: f64, alt: f64, seed: usize, extra: &[&str]| {
+        let mut o = vec![
+            format!("star.elevation_deg={star}"),
+            format!("camera.altitude_m={alt}"),
+            format!("render.seed={seed}"),
+        ];
+        o.extend(extra.iter().map(|s| s.to_string()));
+        Scene::load(Some(path), &o).unwrap()
+    };
+    let mut cases: Vec<(usize, &[&str])> = (0..TWILIGHT_LINES.len())
+        .map(|i| (i, &["render.ms_estimator=star-directed"][..]))
+        .collect();
+    cases.push((
+        1,
+        &[
+            "render.ms_estimator=star-directed",
+            "render.star_directed_fraction=0.6",
+            "render.star_directed_g=0.5",
+        ],
+    ));
+    let mut failures = Vec::new();
+    for (k, &(i, extra)) in cases.iter().enumerate() {
+        let (star, alt, el, az, n, max_rel4) = TWILIGHT_LINES[i];
+        let base = probe(&scene(star, alt, 100 + k, &[]), el, az, 550.0, n);
+        let sd = probe(&scene(star, alt, 200 + k, extra), el, az, 550.0, n);
+        let t = welch(&sd, &base);
+        let msg = format!(
+            "star {star}°, camera {alt} m, view ({el}°, {az}°) {extra:?}: star-directed {:.4e} ± {:.1e}, baseline {:.4e} ± {:.1e} (t = {t:.2})",
+            sd.radiance, sd.stderr, base.radiance, base.stderr
+        );
+        let resolution = 4.0 * (sd.stderr.powi(2) + base.stderr.powi(2)).sqrt() / base.radiance;
+        println!("{msg}: 4σ of the difference {:.1} % of the value", 100.0 * resolution);
+        if t.abs() >= 4.0 || !(base.radiance > 0.0 && resolution <= max_rel4) {
+            failures.push(msg);
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}

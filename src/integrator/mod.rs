@@ -52,7 +52,21 @@ pub enum IntegratorKind {
     Multiple,
 }
 
+/// How the multiple-scattering path tracer draws a new direction at a medium vertex (the scene
+/// file's `render.ms_estimator`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum MsEstimator {
+    /// The mixture's phase function alone (constituent ∝ hero scattering, then its phase).
+    #[default]
+    Baseline,
+    /// One-sample MIS of the phase function with a lobe about the light's centre
+    /// (Buras & Mayer 2011's detector directional importance sampling; see [`StarLobe`]).
+    StarDirected,
+}
+
 crate::named_enum!(HeroMis, "hero-wavelength weighting", [Balance => "balance", Hero => "hero"]);
+crate::named_enum!(MsEstimator, "multiple-scattering estimator", [Baseline => "baseline", StarDirected => "star-directed"]);
 crate::named_enum!(IntegratorKind, "integrator", [Single => "single", Multiple => "multiple"]);
 
 /// Single scattering: one NEE sample along the camera ray.
@@ -71,6 +85,20 @@ pub struct MultipleScattering {
     pub max_depth: u32,
     /// Weight NEE against phase sampling that reaches a light (balance heuristic).
     pub light_mis: bool,
+    /// `None`: directions from the phase function (`render.ms_estimator = "baseline"`);
+    /// `Some`: from the star-directed mixture.
+    pub star_directed: Option<StarLobe>,
+}
+
+/// The star-directed direction mixture at a medium vertex:
+/// `q(ω) = (1 − fraction)·p_phase,mix(ω_in·ω) + fraction·Σ_l P_l·p_HG(g; s_l·ω)`, with `s_l` the
+/// centre direction of light `l` and `P_l` its selection pmf (see [`multiple`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StarLobe {
+    /// Probability α of drawing from the lobe (in `[0, 1)`).
+    pub fraction: f64,
+    /// Henyey-Greenstein asymmetry of the lobe about the light's centre (in `(-1, 1)`).
+    pub g: f64,
 }
 
 impl MultipleScattering {

@@ -29,11 +29,12 @@
 //! (a ground reflection counts as one): a light seen directly, once, or more often.
 
 use super::single::segment_nee;
-use super::{Layers, MultipleScattering, PathSpectra, Radiance};
+use super::{Layers, MultipleScattering, PathSpectra, Radiance, StarLobe};
 use crate::atmosphere::{Atmosphere, MAX_CONSTITUENTS};
 use crate::distance::{DistanceSamplerKind, PreparedDistance};
 use crate::math::frame::Frame;
 use crate::math::{DVec3, Ray};
+use crate::phase::PhaseFunction;
 use crate::sampling::Stream;
 use crate::spectral::SampledSpectrum;
 use crate::world::World;
@@ -74,6 +75,7 @@ pub fn multiple_scattering(
         mis,
         max_depth,
         light_mis,
+        star_directed,
     } = *settings;
     let albedo = world.ground.albedo();
     let mut out = Layers::default();
@@ -126,7 +128,11 @@ pub fn multiple_scattering(
         // Next-event estimation of a light along this segment.
         if let Some(n) = segment_nee(world, sampler, &ray, iv, ps, omega_u, u_nee, full.as_ref()) {
             let competing = if light_mis { q } else { 0.0 };
-            let denom = mis.combine(r * (n.p_nee + n.p_phase_escape * competing));
+            let p_escape = match star_directed {
+                None => n.p_phase_escape,
+                Some(lobe) => n.p_escape_with(lobe.mix(n.p_phase, n.sigma_s, lobe.pdf(world, n.omega))),
+            };
+            let denom = mis.combine(r * (n.p_nee + p_escape * competing));
             if denom > 0.0 {
                 add(&mut out, depth, beta * n.f / denom);
             }
@@ -158,23 +164,43 @@ pub fn multiple_scattering(
                 }
                 // Pick a constituent in proportion to its hero scattering, sample its phase.
                 let hero_scattering: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|i| ps.k.sigma_s[i][0] * d[i]);
-                let (chosen, u0) = select_constituent(&hero_scattering[..ps.k.count], sigma_s[0], u_dir[0]);
-                let smp = atm.constituents[chosen]
-                    .phase
-                    .sample(ray.dir, [u0, u_dir[1]], ps.wl.lambda[0]);
-                // Per wavelength: f = T σ_s,mix(μ); pdf = p_ff · p_phase,mix(μ).
+                // (Star-directed: from the mixture with the lobe about the light instead.)
+                let (dir, mu) = match star_directed {
+                    None => {
+                        let (chosen, u0) = select_constituent(&hero_scattering[..ps.k.count], sigma_s[0], u_dir[0]);
+                        let smp = atm.constituents[chosen]
+                            .phase
+                            .sample(ray.dir, [u0, u_dir[1]], ps.wl.lambda[0]);
+                        (smp.dir, smp.mu)
+                    }
+                    Some(lobe) => sample_star_directed(
+                        world,
+                        lobe,
+                        ray.dir,
+                        &hero_scattering[..ps.k.count],
+                        sigma_s[0],
+                        ps.wl.lambda[0],
+                        u_dir,
+                    ),
+                };
+                // Per wavelength: f = T σ_s,mix(μ); pdf = p_ff · p_phase,mix(μ) (star-directed:
+                // p_ff · q, the mixture with the lobe, for every wavelength as hero).
                 let mut f = SampledSpectrum::zero();
                 for i in 0..ps.k.count {
                     if d[i] > 0.0 {
-                        f += ps.k.sigma_s[i] * (atm.constituents[i].phase.eval(smp.mu, &ps.wl) * d[i]);
+                        f += ps.k.sigma_s[i] * (atm.constituents[i].phase.eval(mu, &ps.wl) * d[i]);
                     }
                 }
                 let p_dir = SampledSpectrum::from_fn(|k| if sigma_s[k] > 0.0 { f[k] / sigma_s[k] } else { 0.0 });
+                let p_dir = match star_directed {
+                    None => p_dir,
+                    Some(lobe) => lobe.mix(p_dir, sigma_s, lobe.pdf(world, dir)),
+                };
                 let p = p_ff * p_dir;
                 beta = beta * tau.exp_neg() * f / p[0];
                 r = r * p / p[0];
                 phase_vertex = Some(PhaseVertex { ray, iv, t, p_b: p * q });
-                ray = Ray::new(x, smp.dir);
+                ray = Ray::new(x, dir);
             }
             None if iv.hits_ground => {
                 // The ground: NEE of a light, then a cosine-distributed bounce.
@@ -256,6 +282,64 @@ pub fn select_constituent(w: &[f64], total: f64, u: f64) -> (usize, f64) {
     (chosen, rest.clamp(0.0, 1.0 - f64::EPSILON))
 }
 
+impl StarLobe {
+    /// The lobe's density (sr⁻¹) at direction `dir`: `Σ_l P_l p_HG(g; s_l·dir)` over the lights'
+    /// centre directions `s_l`. Independent of wavelength and of the path.
+    #[inline]
+    pub fn pdf(&self, world: &World, dir: DVec3) -> f64 {
+        let hg = PhaseFunction::HenyeyGreenstein { g: self.g };
+        let mut p = 0.0;
+        for (li, light) in world.lights().iter().enumerate() {
+            p += world.light_pmf(li) * hg.eval_at(light.direction().dot(dir).clamp(-1.0, 1.0), 0.0);
+        }
+        p
+    }
+
+    /// The mixture density `q_k = (1 − α) p_phase,k + α p_lobe` per wavelength, 0 where the
+    /// mixture does not scatter (there a path with that hero would have stopped).
+    #[inline]
+    pub fn mix(&self, p_phase: SampledSpectrum, sigma_s: SampledSpectrum, p_lobe: f64) -> SampledSpectrum {
+        let a = self.fraction;
+        SampledSpectrum::from_fn(|k| {
+            if sigma_s[k] > 0.0 {
+                (1.0 - a) * p_phase[k] + a * p_lobe
+            } else {
+                0.0
+            }
+        })
+    }
+}
+
+/// Draws a direction after travel direction `dir_in` from the star-directed mixture: with
+/// probability `α` the lobe (a light by its pmf, then Henyey-Greenstein about its centre), else
+/// a constituent in proportion to its hero scattering `w` (`total` = Σ w) and its phase
+/// function. Returns the direction and its scattering cosine `dir_in·dir`. With `α = 0` it
+/// consumes `u` exactly as the baseline does.
+pub fn sample_star_directed(
+    world: &World,
+    lobe: StarLobe,
+    dir_in: DVec3,
+    w: &[f64],
+    total: f64,
+    lambda_nm: f64,
+    u: [f64; 2],
+) -> (DVec3, f64) {
+    let a = lobe.fraction;
+    if u[0] < a {
+        let (li, _, u0) = world.select_light((u[0] / a).min(1.0 - f64::EPSILON));
+        let s = world.lights()[li].direction();
+        let smp = PhaseFunction::HenyeyGreenstein { g: lobe.g }.sample(s, [u0, u[1]], lambda_nm);
+        (smp.dir, dir_in.dot(smp.dir).clamp(-1.0, 1.0))
+    } else {
+        let u0 = ((u[0] - a) / (1.0 - a)).clamp(0.0, 1.0 - f64::EPSILON);
+        let (chosen, u0) = select_constituent(w, total, u0);
+        let smp = world.atmosphere.constituents[chosen]
+            .phase
+            .sample(dir_in, [u0, u[1]], lambda_nm);
+        (smp.dir, smp.mu)
+    }
+}
+
 /// `p_A,k / p_B,k` for a phase-sampled direction `omega` into light `li`'s disk from the
 /// collision `pv`, whose continuation escaped with transmittance `escape` (per wavelength):
 /// `p_A = P_light p_nee(t|ω)/Ω`, `p_B = q p_ff p_phase T_escape`.
@@ -285,7 +369,114 @@ pub fn cosine_hemisphere(u: [f64; 2]) -> DVec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::integrator::{HeroMis, MultipleScattering};
+    use crate::math::frame::Frame;
     use crate::sampling::testing::{Chi2, sidak_alpha};
+    use crate::scene::Scene;
+    use crate::spectral::SampledWavelengths;
+    use std::path::Path;
+
+    fn fig8(star_el: f64) -> Scene {
+        Scene::load(
+            Some(Path::new("scenes/fig8.toml")),
+            &[format!("star.elevation_deg={star_el}")],
+        )
+        .unwrap()
+    }
+
+    /// The star-directed mixture sampler against its claimed density
+    /// `q = (1 − α) Σ w_c p_c(ω_in·ω)/Σw + α p_HG(g; s·ω)` on the sphere, binned in `(cos θ, φ)`
+    /// about the star's centre `s`, at 500 m in the full model (air and aerosols), for two
+    /// `(α, g)`; the returned cosine is `ω_in·ω`. The same samples must reject the phase
+    /// function alone (α = 0) as their density.
+    #[test]
+    fn star_directed_sampler_passes_chi_square() {
+        let scene = fig8(-12.0);
+        let world = &scene.world;
+        let atm = &world.atmosphere;
+        let ps = PathSpectra::new(world, SampledWavelengths::monochromatic(550.0));
+        let d = atm.densities(world.ground.min_radius() + 500.0);
+        let w: Vec<f64> = (0..ps.k.count).map(|i| ps.k.sigma_s[i][0] * d[i]).collect();
+        let total: f64 = w.iter().sum();
+        assert!(w.iter().filter(|&&x| x > 0.0).count() >= 2, "{w:?}");
+        let s_dir = world.lights()[0].direction();
+        let frame = Frame::from_z(s_dir);
+        let dir_in = DVec3::new(0.3, -0.5, 0.8).normalize();
+        let density = |a: f64, g: f64, c: f64, phi: f64| {
+            let st = (1.0 - c * c).max(0.0).sqrt();
+            let omega = frame.to_world(DVec3::new(st * phi.cos(), st * phi.sin(), c));
+            let mu = dir_in.dot(omega).clamp(-1.0, 1.0);
+            let phase: f64 = (0..w.len())
+                .map(|i| w[i] * atm.constituents[i].phase.eval_at(mu, 550.0))
+                .sum::<f64>()
+                / total;
+            (1.0 - a) * phase + a * PhaseFunction::HenyeyGreenstein { g }.eval_at(c, 550.0)
+        };
+        let cases = [(0.3, 0.9), (0.5, 0.6)];
+        let alpha = sidak_alpha(0.01, cases.len());
+        let chi2 = Chi2::new([-1.0, 1.0], [-PI, PI], 41, 13);
+        for (k, &(a, g)) in cases.iter().enumerate() {
+            let lobe = StarLobe { fraction: a, g };
+            let mut st = Stream::new(11, k as u64, 5);
+            let samples: Vec<[f64; 2]> = (0..200_000)
+                .map(|_| {
+                    let (dir, mu) = sample_star_directed(world, lobe, dir_in, &w, total, 550.0, st.uniform2());
+                    assert!((dir.length() - 1.0).abs() < 1e-12 && (mu - dir_in.dot(dir)).abs() < 1e-12);
+                    let l = frame.to_local(dir);
+                    [l.z.clamp(-1.0, 1.0), l.y.atan2(l.x)]
+                })
+                .collect();
+            chi2.assert_fits(
+                &samples,
+                |c, phi| density(a, g, c, phi),
+                alpha,
+                &format!("α = {a}, g = {g}"),
+            );
+            assert!(chi2.p_value(&samples, |c, phi| density(0.0, g, c, phi)) < 1e-6);
+        }
+    }
+
+    /// With `α = 0` the star-directed estimator is the baseline, path for path: the same
+    /// random numbers give the same bits, in the full model, with hero-wavelength spectra (so
+    /// that the spectral MIS ratios differ), on lines at dusk and in deep twilight.
+    #[test]
+    fn star_directed_at_zero_fraction_is_the_baseline() {
+        for (star, el, az) in [
+            (-5.711, 90.0, 0.0),
+            (-5.711, 10.0, 180.0),
+            (-12.0, 5.0, 0.0),
+            (-18.0, 90.0, 0.0),
+        ] {
+            let scene = fig8(star);
+            let base = MultipleScattering {
+                sampler: crate::distance::DistanceSamplerKind::ShadowAware,
+                mis: HeroMis::Balance,
+                max_depth: 32,
+                light_mis: true,
+                star_directed: None,
+            };
+            let zero = MultipleScattering {
+                star_directed: Some(StarLobe { fraction: 0.0, g: 0.9 }),
+                ..base
+            };
+            let ray = Ray::new(scene.camera_position(), scene.view_direction(el, az));
+            let mut nonzero = 0;
+            for i in 0..20_000u64 {
+                let ps = PathSpectra::new(
+                    &scene.world,
+                    SampledWavelengths::sample_visible((i as f64 + 0.5) / 20_000.0),
+                );
+                let a = base.radiance_of(&scene.world, &ray, &ps, &mut Stream::new(i, 0, 3));
+                let b = zero.radiance_of(&scene.world, &ray, &ps, &mut Stream::new(i, 0, 3));
+                let bits = |r: &Radiance| {
+                    [r.total, r.layers.direct, r.layers.single, r.layers.multiple].map(|x| x.0.map(f64::to_bits))
+                };
+                assert_eq!(bits(&a), bits(&b), "star {star}°, view ({el}°, {az}°), path {i}");
+                nonzero += usize::from(a.total[0] > 0.0);
+            }
+            assert!(nonzero > 100, "star {star}°: only {nonzero} paths carry light");
+        }
+    }
 
     /// The ground bounce's cosine sampler against `cos θ / π` on the hemisphere, binned in
     /// `(cos θ, φ)` (where the density is `cos θ / π` per unit `cos θ` and `φ`).

@@ -15,7 +15,7 @@
 use super::{PathSpectra, SingleScattering};
 use crate::atmosphere::{AtmosphereInterval, Columns};
 use crate::distance::{DistanceSamplerKind, PreparedDistance};
-use crate::math::Ray;
+use crate::math::{DVec3, Ray};
 use crate::sampling::Stream;
 use crate::spectral::SampledSpectrum;
 use crate::world::World;
@@ -33,6 +33,25 @@ pub struct NeeSample {
     /// collision followed by phase sampling and an escape would produce the same pair
     /// `(t, ω)`, for each wavelength as hero (the competing strategy of the light MIS).
     pub p_phase_escape: SampledSpectrum,
+    /// The light direction drawn.
+    pub omega: DVec3,
+    /// The mixture's phase density `Σ σ_s,c p_c(ω·d) / σ_s` towards the light (0 where
+    /// `σ_s = 0`), per wavelength.
+    pub p_phase: SampledSpectrum,
+    /// `Ω · p_ff(t)` and `T_star`, the factors of `p_phase_escape` besides the direction density.
+    pub escape_pre: SampledSpectrum,
+    pub t_light: SampledSpectrum,
+    /// The mixture's scattering coefficient at the collision.
+    pub sigma_s: SampledSpectrum,
+}
+
+impl NeeSample {
+    /// `p_phase_escape` with another direction density `p_dir` (per wavelength) in place of
+    /// the phase function's: the competing strategy when directions come from a mixture.
+    #[inline]
+    pub fn p_escape_with(&self, p_dir: SampledSpectrum) -> SampledSpectrum {
+        SampledSpectrum::from_fn(|k| self.escape_pre[k] * p_dir[k] * self.t_light[k])
+    }
 }
 
 /// One single-scattering estimate of the radiance (W m⁻² sr⁻¹ nm⁻¹) arriving along `-ray.dir`
@@ -104,9 +123,11 @@ pub fn segment_nee(
     let t_light = tau_light.exp_neg();
     let f = ds.tau.exp_neg() * t_light * scatter * ps.irradiance[li];
     let omega_sr = light.solid_angle();
+    let escape_pre = SampledSpectrum::from_fn(|k| omega_sr * ds.sigma_t[k] * (-ds.tau[k]).exp());
+    let p_phase = SampledSpectrum::from_fn(|k| if sigma_s[k] > 0.0 { scatter[k] / sigma_s[k] } else { 0.0 });
     let p_phase_escape = SampledSpectrum::from_fn(|k| {
         if sigma_s[k] > 0.0 {
-            omega_sr * ds.sigma_t[k] * (-ds.tau[k]).exp() * (scatter[k] / sigma_s[k]) * t_light[k]
+            escape_pre[k] * p_phase[k] * t_light[k]
         } else {
             0.0
         }
@@ -120,5 +141,10 @@ pub fn segment_nee(
         f,
         p_nee: ds.pdf * pmf,
         p_phase_escape,
+        omega,
+        p_phase,
+        escape_pre,
+        t_light,
+        sigma_s,
     })
 }

@@ -498,7 +498,7 @@ mod random_geometry {
                 let mut st = Stream::new(seed, i, 7);
                 let ps = PathSpectra::new(&s.world, SampledWavelengths::sample_visible(st.uniform()));
                 let a = single_scattering(&s.world, &single_settings(&s), &ray, &ps, &mut st);
-                let m = MultipleScattering { sampler: s.integrator.sampler(), mis: HeroMis::Balance, max_depth: 8, light_mis: true };
+                let m = MultipleScattering { sampler: s.integrator.sampler(), mis: HeroMis::Balance, max_depth: 8, light_mis: true, star_directed: None };
                 let b = multiple_scattering(&s.world, &m, &ray, &ps, &mut st);
                 for v in [a, b.total, b.layers.direct, b.layers.single, b.layers.multiple] {
                     prop_assert!(v.is_finite() && v.0.iter().all(|&x| x >= 0.0), "{v:?}");
@@ -580,6 +580,7 @@ fn two_identical_stars_give_twice_the_light() {
         mis: HeroMis::Balance,
         max_depth: 3,
         light_mis: true,
+        star_directed: None,
     };
     let multiple = |w: &World, ps: &PathSpectra, st: &mut Stream| ms.radiance_of(w, &ray, ps, st).total[0];
     let (a, sa) = stats(&two, &multiple, 2);
@@ -588,5 +589,54 @@ fn two_identical_stars_give_twice_the_light() {
     assert!(
         t.abs() < 4.0,
         "two stars {a:e} ± {sa:e}, one star {b:e} ± {sb:e} (t = {t:.2})"
+    );
+}
+
+/// The star-directed mixture with two different stars (its lobe is a mixture over the lights'
+/// centres, weighted by the light-selection pmf) agrees with the baseline by Welch's test,
+/// different seeds: large disks seen through forward-peaked aerosols at dusk, where the
+/// phase-sampled escapes into the disks carry part of the light and the light MIS weighs them
+/// with the mixture's density.
+#[test]
+fn star_directed_with_two_stars_agrees_with_the_baseline() {
+    let one = line_scene(-5.711, 1.0, &["star.angular_radius_deg=8"]);
+    let first = one.world.lights()[0];
+    let second = crate::light::Light::DistantDisk(crate::light::Star::new(
+        25.0,
+        120.0,
+        6f64.to_radians(),
+        first.irradiance_kind(),
+    ));
+    let two = World::new(one.world.atmosphere.clone(), one.world.ground, vec![first, second]).unwrap();
+    let ray = line_ray(&one, 20.0, 10.0);
+    let base = MultipleScattering {
+        sampler: DistanceSamplerKind::ShadowAware,
+        mis: HeroMis::Balance,
+        max_depth: 4,
+        light_mis: true,
+        star_directed: None,
+    };
+    let sd = MultipleScattering {
+        star_directed: Some(StarLobe { fraction: 0.5, g: 0.9 }),
+        ..base
+    };
+    let n = 200_000;
+    let stats = |m: &MultipleScattering, seed: u64| {
+        let ps = PathSpectra::new(&two, SampledWavelengths::monochromatic(550.0));
+        let (mut m1, mut m2) = (0.0, 0.0);
+        for i in 0..n {
+            let x = m.radiance_of(&two, &ray, &ps, &mut Stream::new(i, 0, seed)).total[0];
+            m1 += x;
+            m2 += x * x;
+        }
+        let mean = m1 / n as f64;
+        (mean, ((m2 / n as f64 - mean * mean).max(0.0) / n as f64).sqrt())
+    };
+    let (a, sa) = stats(&base, 5);
+    let (b, sb) = stats(&sd, 6);
+    let t = (b - a) / (sa * sa + sb * sb).sqrt();
+    assert!(
+        t.abs() < 4.0 && 4.0 * (sa * sa + sb * sb).sqrt() < 0.03 * a,
+        "star-directed {b:e} ± {sb:e}, baseline {a:e} ± {sa:e} (t = {t:.2})"
     );
 }

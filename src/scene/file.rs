@@ -3,7 +3,7 @@
 
 use crate::atmosphere::{DensityProfile, SpectralCoefficient};
 use crate::distance::DistanceSamplerKind;
-use crate::integrator::{HeroMis, IntegratorKind};
+use crate::integrator::{HeroMis, IntegratorKind, MsEstimator};
 use crate::light::{Irradiance, SUN_ANGULAR_RADIUS_RAD};
 use crate::phase::PhaseFunction;
 use serde::{Deserialize, Serialize};
@@ -201,6 +201,14 @@ pub struct RenderSection {
     /// Multiple scattering: weight NEE of the star against phase sampling that reaches the
     /// star by the balance heuristic (`true`), or leave the star to NEE alone (`false`).
     pub light_mis: bool,
+    /// Multiple scattering: how a medium vertex draws the next direction: `"baseline"` (the
+    /// phase function) or `"star-directed"` (a mixture with a lobe about the star, one-sample
+    /// MIS).
+    pub ms_estimator: MsEstimator,
+    /// `"star-directed"`: probability of drawing from the lobe about the star (in [0, 1)).
+    pub star_directed_fraction: f64,
+    /// `"star-directed"`: Henyey-Greenstein asymmetry of the lobe about the star (in [0, 1)).
+    pub star_directed_g: f64,
 }
 impl Default for RenderSection {
     fn default() -> Self {
@@ -208,6 +216,9 @@ impl Default for RenderSection {
             integrator: IntegratorKind::Single,
             max_depth: 32,
             light_mis: true,
+            ms_estimator: MsEstimator::Baseline,
+            star_directed_fraction: 0.3,
+            star_directed_g: 0.9,
             sampler: DistanceSamplerKind::ShadowAware,
             mis: HeroMis::Balance,
             wavelength_nm: None,
@@ -361,6 +372,18 @@ impl SceneFile {
             "must be a finite number",
         )?;
         check(r.max_depth >= 1, "render.max_depth", r.max_depth, "must be at least 1")?;
+        check(
+            (0.0..1.0).contains(&r.star_directed_fraction),
+            "render.star_directed_fraction",
+            r.star_directed_fraction,
+            "must be in [0, 1)",
+        )?;
+        check(
+            (0.0..1.0).contains(&r.star_directed_g),
+            "render.star_directed_g",
+            r.star_directed_g,
+            "must be in [0, 1)",
+        )?;
         if let Some(al) = p.ground_albedo {
             check(
                 (0.0..=1.0).contains(&al),

@@ -15,7 +15,7 @@ use crate::camera::{Camera, Projection};
 use crate::distance::DistanceSamplerKind;
 use crate::film::{Film, PixelStats};
 use crate::ground::{Ground, SphereGround};
-use crate::integrator::{Integrator, IntegratorKind, MultipleScattering, SingleScattering};
+use crate::integrator::{Integrator, IntegratorKind, MsEstimator, MultipleScattering, SingleScattering, StarLobe};
 use crate::light::{Light, Star};
 use crate::math::DVec3;
 use crate::world::World;
@@ -174,6 +174,13 @@ impl Scene {
                 mis: rs.mis,
                 max_depth: rs.max_depth,
                 light_mis: rs.light_mis,
+                star_directed: match rs.ms_estimator {
+                    MsEstimator::Baseline => None,
+                    MsEstimator::StarDirected => Some(StarLobe {
+                        fraction: rs.star_directed_fraction,
+                        g: rs.star_directed_g,
+                    }),
+                },
             }),
         };
         // The film must fit in memory (and its pixel count in the index types).
@@ -233,9 +240,13 @@ impl Scene {
     }
 
     /// A key for the physical content of the scene (everything but the sampler, spp, seed,
-    /// hero weighting and exposure), for caching references.
+    /// hero weighting, multiple-scattering estimator and exposure), for caching references.
     pub fn reference_key(&self) -> String {
         let mut f = self.file.clone();
+        let d = crate::scene::file::RenderSection::default();
+        f.render.ms_estimator = d.ms_estimator;
+        f.render.star_directed_fraction = d.star_directed_fraction;
+        f.render.star_directed_g = d.star_directed_g;
         f.render.sampler = DistanceSamplerKind::ShadowAware;
         f.render.spp = 1;
         f.render.seed = 0;

@@ -54,3 +54,42 @@ fn bad_input_names_file_key_value_and_range() {
     let e = Scene::from_str("bad.toml", &text, &[]).unwrap_err().0;
     assert!(e.starts_with("bad.toml:") && e.contains("moons"), "{e}");
 }
+
+#[test]
+fn ms_estimator_reaches_the_integrator_and_is_validated() {
+    let multiple = |extra: &[&str]| {
+        let mut o = vec!["render.integrator=multiple".to_string()];
+        o.extend(extra.iter().map(|s| s.to_string()));
+        Scene::load(None, &o)
+    };
+    let star = |s: &Scene| match s.integrator {
+        Integrator::Multiple(m) => m.star_directed,
+        Integrator::Single(_) => panic!("single"),
+    };
+    assert_eq!(star(&multiple(&[]).unwrap()), None);
+    assert_eq!(star(&multiple(&["render.ms_estimator=baseline"]).unwrap()), None);
+    let s = multiple(&[
+        "render.ms_estimator=star-directed",
+        "render.star_directed_fraction=0.4",
+        "render.star_directed_g=0.8",
+    ])
+    .unwrap();
+    assert_eq!(star(&s), Some(StarLobe { fraction: 0.4, g: 0.8 }));
+    assert_eq!(
+        star(&multiple(&["render.ms_estimator=star-directed"]).unwrap()),
+        Some(StarLobe { fraction: 0.3, g: 0.9 })
+    );
+    // Not physical content: references are shared with the baseline.
+    assert_eq!(s.reference_key(), multiple(&[]).unwrap().reference_key());
+    let e = multiple(&["render.ms_estimator=guided"]).unwrap_err().0;
+    assert!(e.contains("guided") && e.contains("star-directed"), "{e}");
+    for (set, key) in [
+        ("render.star_directed_fraction=1.0", "render.star_directed_fraction"),
+        ("render.star_directed_fraction=-0.1", "render.star_directed_fraction"),
+        ("render.star_directed_g=1.0", "render.star_directed_g"),
+        ("render.star_directed_g=-0.5", "render.star_directed_g"),
+    ] {
+        let e = multiple(&[set]).unwrap_err().0;
+        assert!(e.contains(key) && e.contains("[0, 1)"), "{set}: {e}");
+    }
+}
