@@ -141,22 +141,19 @@ fn ozone_keeps_the_twilight_zenith_blue() {
 /// Lines of sight in the full model (`scenes/fig8.toml`): star elevation, camera altitude,
 /// view elevation, view azimuth, paths per estimator, and the largest 4σ of the difference
 /// (Welch's denominator) relative to the baseline's value that the test accepts, so that it
-/// keeps its power. From the ground the baseline's heavy tail in deep twilight allows only a
-/// loose check in a test's time (about ±30 % at −12° towards the star; at −18° only a gross
-/// bias would show: the zenith would need ≳ 10⁹ paths for 5 %); from 400 km, where the limb is
-/// lit, −12° and −18° are pinned to a few per cent.
-const TWILIGHT_LINES: [(f64, f64, f64, f64, u64, f64); 7] = [
+/// keeps its power (at most 15 %). From the ground in deep twilight the baseline's heavy tail
+/// allows no such check in a test's time (4σ ≈ 30 % at −12° towards the star with 200 000
+/// paths; the −18° zenith would need ≳ 10⁹ paths for 5 %): those lines wait for the twilight
+/// estimator; from 400 km, where the limb is lit, −12° and −18° are pinned to a few per cent.
+const TWILIGHT_LINES: [(f64, f64, f64, f64, u64, f64); 4] = [
     (-5.711, 1.0, 90.0, 0.0, 400_000, 0.15),
     (-5.711, 1.0, 5.0, 0.0, 100_000, 0.08),
-    (-12.0, 1.0, 5.0, 0.0, 200_000, 0.5),
     (-12.0, 400_000.0, -19.0, 0.0, 50_000, 0.04),
     (-18.0, 400_000.0, -19.0, 0.0, 50_000, 0.04),
-    (-18.0, 400_000.0, -19.5, 90.0, 100_000, 0.8),
-    (-18.0, 1.0, 20.0, 0.0, 100_000, 4.0),
 ];
 
 /// The star-directed direction mixture (one-sample MIS of the phase function with a lobe about
-/// the star) is unbiased: it agrees with the baseline (different seeds, Welch's t-test) on seven
+/// the star) is unbiased: it agrees with the baseline (different seeds, Welch's t-test) on four
 /// lines of sight at dusk and in deep twilight, with the default α = 0.3, g = 0.9, and with a
 /// wide, frequent lobe (α = 0.6, g = 0.5) towards the star at dusk.
 #[test]
