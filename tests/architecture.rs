@@ -124,39 +124,32 @@ fn find_cycle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>>
     None
 }
 
+/// The modules below `scene`, bottom to top.
+const LOWER: [&str; 9] = [
+    "math",
+    "atmosphere",
+    "light",
+    "ground",
+    "world",
+    "distance",
+    "integrator",
+    "camera",
+    "film",
+];
+
 #[test]
 fn the_module_graph_has_no_cycle() {
     let graph = module_graph();
     // The layers the README describes, bottom to top.
-    for m in [
-        "math",
-        "atmosphere",
-        "light",
-        "ground",
-        "world",
-        "distance",
-        "integrator",
-        "scene",
-        "render",
-    ] {
-        assert!(graph.contains_key(m), "no module {m}: {:?}", graph.keys());
+    for m in LOWER.iter().chain(&["scene", "render"]) {
+        assert!(graph.contains_key(*m), "no module {m}: {:?}", graph.keys());
     }
     assert!(graph["integrator"].contains("world") && graph["scene"].contains("world"));
     if let Some(c) = find_cycle(&graph) {
         panic!("module cycle: {}", c.join(" → "));
     }
     // Below the scene nothing imports it; the integrators know only the world.
-    for m in [
-        "math",
-        "atmosphere",
-        "light",
-        "ground",
-        "world",
-        "distance",
-        "integrator",
-        "camera",
-        "film",
-    ] {
+    for m in LOWER {
         assert!(!graph[m].contains("scene"), "{m} imports scene");
     }
     // The search itself sees a cycle when there is one.

@@ -66,6 +66,11 @@ pub fn sample_to_rgb(wl: &SampledWavelengths, l: SampledSpectrum) -> [f64; 3] {
     xyz_to_linear_srgb(xyz.map(|v| v * norm))
 }
 
+/// Most memory the film of one render may take (bytes): the statistics of every pixel and
+/// layer, plus the image buffers written at the end. Scenes are checked against it before
+/// anything is allocated.
+pub const FILM_MEMORY_BUDGET: u64 = 8 << 30;
+
 /// Which layers a film keeps besides the total.
 pub const LAYER_NAMES: [&str; 3] = ["direct", "single", "multiple"];
 
@@ -95,6 +100,14 @@ impl Film {
             pixels: vec![PixelStats::default(); width as usize * height as usize],
             layers: None,
         }
+    }
+
+    /// Bytes a film and its output images take per pixel: the running statistics of the total
+    /// and, if `layered`, of the three layers; the EXR's float channels and the PNG's bytes.
+    pub fn bytes_per_pixel(layered: bool) -> u64 {
+        let stats = std::mem::size_of::<PixelStats>() as u64 * if layered { 4 } else { 1 };
+        let channels = if layered { 16 } else { 7 };
+        stats + 4 * channels + 3
     }
 
     /// This film at one wavelength (`Some`) or over the visible spectrum (`None`).

@@ -70,6 +70,15 @@ impl Ground {
         }
     }
 
+    /// The radius of the cylinder that is the planet's exact shadow under parallel light (for
+    /// the deterministic reference, which integrates only the truly lit parts of a ray).
+    #[inline]
+    pub fn exact_shadow_radius(&self) -> f64 {
+        match self {
+            Ground::Sphere(g) => g.radius,
+        }
+    }
+
     /// Lambertian albedo.
     #[inline]
     pub fn albedo(&self) -> f64 {

@@ -129,7 +129,7 @@ pub fn multiple_scattering(
         if let Some(n) = segment_nee(world, sampler, &ray, iv, ps, omega_u, u_nee, full.as_ref()) {
             let competing = if light_mis { q } else { 0.0 };
             let p_escape = match star_directed {
-                None => n.p_phase_escape,
+                None => n.p_escape_with(n.p_phase),
                 Some(lobe) => n.p_escape_with(lobe.mix(n.p_phase, n.sigma_s, lobe.pdf(world, n.omega))),
             };
             let denom = mis.combine(r * (n.p_nee + p_escape * competing));
@@ -214,9 +214,7 @@ pub fn multiple_scattering(
                 r = r * tr / tr[0];
                 let (x, n) = world.ground.surface_frame(ray.at(iv.t1));
                 let (omega_u, u_bounce) = (st.uniform2(), st.uniform2());
-                let (li, pmf, u0) = world.select_light(omega_u[0]);
-                let light = &world.lights()[li];
-                let omega = light.sample_direction([u0, omega_u[1]]);
+                let (li, pmf, omega) = world.sample_light(omega_u);
                 let cos = omega.dot(n);
                 if cos > 0.0 {
                     let to_light = Ray::new(x, omega);

@@ -111,10 +111,7 @@ pub fn reference_single_spectrum(world: &World, light: &Light, ray: &Ray, lambda
                 *o = if s > 0.0 { s * (-tau).exp() } else { 0.0 };
             }
         };
-        // The exact shadow: a cylinder of the ground's own radius (the sphere's shadow under
-        // parallel light).
-        let crate::ground::Ground::Sphere(g) = world.ground;
-        let lit = lit_intervals(ray, iv.t0, iv.t1, omega, g.radius);
+        let lit = lit_intervals(ray, iv.t0, iv.t1, omega, world.ground.exact_shadow_radius());
         for &(a, b) in &lit.intervals[..lit.count] {
             let v = integrate_many(integrand, n, a, b, 1e-7, 0.0);
             for i in 0..n {

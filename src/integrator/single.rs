@@ -29,16 +29,14 @@ pub struct NeeSample {
     /// Light-selection pmf times the distance pdf of the NEE sampler at `t`, for each
     /// wavelength as hero.
     pub p_nee: SampledSpectrum,
-    /// `Ω · p_ff(t) · p_phase(ω) · T_star`: the density (times Ω) with which a free-flight
-    /// collision followed by phase sampling and an escape would produce the same pair
-    /// `(t, ω)`, for each wavelength as hero (the competing strategy of the light MIS).
-    pub p_phase_escape: SampledSpectrum,
     /// The light direction drawn.
     pub omega: DVec3,
     /// The mixture's phase density `Σ σ_s,c p_c(ω·d) / σ_s` towards the light (0 where
     /// `σ_s = 0`), per wavelength.
     pub p_phase: SampledSpectrum,
-    /// `Ω · p_ff(t)` and `T_star`, the factors of `p_phase_escape` besides the direction density.
+    /// `Ω · p_ff(t)` and `T_star`: with a direction density they make the density (times Ω)
+    /// with which a free-flight collision, a direction draw and an escape would produce the
+    /// same pair `(t, ω)` — the competing strategy of the light MIS ([`NeeSample::p_escape_with`]).
     pub escape_pre: SampledSpectrum,
     pub t_light: SampledSpectrum,
     /// The mixture's scattering coefficient at the collision.
@@ -46,8 +44,9 @@ pub struct NeeSample {
 }
 
 impl NeeSample {
-    /// `p_phase_escape` with another direction density `p_dir` (per wavelength) in place of
-    /// the phase function's: the competing strategy when directions come from a mixture.
+    /// The competing strategy's density (times Ω) for directions drawn with density `p_dir`
+    /// (per wavelength): `Ω · p_ff(t) · p_dir · T_star`; `p_escape_with(self.p_phase)` for the
+    /// phase function itself.
     #[inline]
     pub fn p_escape_with(&self, p_dir: SampledSpectrum) -> SampledSpectrum {
         SampledSpectrum::from_fn(|k| self.escape_pre[k] * p_dir[k] * self.t_light[k])
@@ -92,9 +91,8 @@ pub fn segment_nee(
     whole: Option<&Columns>,
 ) -> Option<NeeSample> {
     let atm = &world.atmosphere;
-    let (li, pmf, u0) = world.select_light(omega_u[0]);
+    let (li, pmf, omega) = world.sample_light(omega_u);
     let light = &world.lights()[li];
-    let omega = light.sample_direction([u0, omega_u[1]]);
     let prep = PreparedDistance::with_whole_columns(sampler, atm, &ps.k, ray, iv, omega, world.shadow_radius(), whole);
     if prep.is_empty() {
         return None;
@@ -125,13 +123,6 @@ pub fn segment_nee(
     let omega_sr = light.solid_angle();
     let escape_pre = SampledSpectrum::from_fn(|k| omega_sr * ds.sigma_t[k] * (-ds.tau[k]).exp());
     let p_phase = SampledSpectrum::from_fn(|k| if sigma_s[k] > 0.0 { scatter[k] / sigma_s[k] } else { 0.0 });
-    let p_phase_escape = SampledSpectrum::from_fn(|k| {
-        if sigma_s[k] > 0.0 {
-            escape_pre[k] * p_phase[k] * t_light[k]
-        } else {
-            0.0
-        }
-    });
     debug_assert!(
         f.is_finite() && ds.pdf.is_finite(),
         "non-finite NEE sample {f:?} {:?}",
@@ -140,7 +131,6 @@ pub fn segment_nee(
     Some(NeeSample {
         f,
         p_nee: ds.pdf * pmf,
-        p_phase_escape,
         omega,
         p_phase,
         escape_pre,

@@ -13,7 +13,7 @@ pub use overrides::apply_override;
 use crate::atmosphere::{Atmosphere, Constituent};
 use crate::camera::{Camera, Projection};
 use crate::distance::DistanceSamplerKind;
-use crate::film::{Film, PixelStats};
+use crate::film::{FILM_MEMORY_BUDGET, Film};
 use crate::ground::{Ground, SphereGround};
 use crate::integrator::{Integrator, IntegratorKind, MsEstimator, MultipleScattering, SingleScattering, StarLobe};
 use crate::light::{Light, Star};
@@ -37,18 +37,6 @@ impl std::error::Error for SceneError {}
 pub const DEFAULT_SCENE: &str = include_str!("../../scenes/fig1.toml");
 /// The name under which the built-in scene is reported.
 pub const DEFAULT_SCENE_NAME: &str = "<built-in fig1>";
-
-/// Most memory the film of one render may take (bytes): the statistics of every pixel and
-/// layer, plus the image buffers written at the end.
-pub const FILM_MEMORY_BUDGET: u64 = 8 << 30;
-
-/// Bytes a film and its output images take per pixel (total and, if layered, three layers of
-/// running statistics; EXR and PNG buffers).
-pub fn film_bytes_per_pixel(layered: bool) -> u64 {
-    let stats = std::mem::size_of::<PixelStats>() as u64 * if layered { 4 } else { 1 };
-    let channels = if layered { 16 } else { 7 };
-    stats + 4 * channels + 3
-}
 
 /// The render settings that are not part of the world, the camera or the integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -185,7 +173,7 @@ impl Scene {
         };
         // The film must fit in memory (and its pixel count in the index types).
         let pixels = c.width as u64 * c.height as u64;
-        let per_pixel = film_bytes_per_pixel(integrator.has_layers());
+        let per_pixel = Film::bytes_per_pixel(integrator.has_layers());
         if pixels.saturating_mul(per_pixel) > FILM_MEMORY_BUDGET {
             return Err(err(format!(
                 "camera.width × camera.height = {} × {} = {pixels} pixels: the film would need {:.1} GiB, \

@@ -9,7 +9,7 @@
 use crate::atmosphere::{Atmosphere, AtmosphereInterval};
 use crate::ground::Ground;
 use crate::light::{Light, MAX_LIGHTS};
-use crate::math::Ray;
+use crate::math::{DVec3, Ray};
 
 /// Atmosphere, ground and lights.
 #[derive(Clone, Debug)]
@@ -59,6 +59,15 @@ impl World {
         let i = ((u * n as f64) as usize).min(n - 1);
         let rest = (u * n as f64 - i as f64).clamp(0.0, 1.0 - f64::EPSILON);
         (i, self.light_pmf(i), rest)
+    }
+
+    /// Chooses a light ([`World::select_light`]) and a direction towards it from two uniform
+    /// numbers: the light's index, its selection probability and the direction (drawn with the
+    /// light's own direction pdf).
+    #[inline]
+    pub fn sample_light(&self, u: [f64; 2]) -> (usize, f64, DVec3) {
+        let (i, pmf, u0) = self.select_light(u[0]);
+        (i, pmf, self.lights[i].sample_direction([u0, u[1]]))
     }
 
     /// The part `[t0, t1]` of `ray` inside the atmosphere and before the ground, clipped to
