@@ -30,6 +30,7 @@ pub mod camera;
 pub mod distance;
 pub mod film;
 pub mod ground;
+pub mod guide;
 pub mod integrator;
 pub mod light;
 pub mod math;

@@ -197,3 +197,110 @@ fn star_directed_agrees_with_the_baseline() {
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// Lines for the guided estimator against the baseline: star elevation, camera altitude, view
+/// elevation, view azimuth, paths per side, and the largest 4σ of the difference accepted
+/// (relative to the value) — the baseline's own noise sets it; at −12° and −18° the lines from
+/// orbit through the limb are those the baseline can converge in CI time.
+const GUIDED_LINES: [(f64, f64, f64, f64, u64, f64); 8] = [
+    (-5.711, 1.0, 90.0, 0.0, 600_000, 0.10),
+    (-5.711, 1.0, 5.0, 0.0, 200_000, 0.035),
+    (-5.711, 10_000.0, 2.0, 0.0, 100_000, 0.05),
+    (-12.0, 400_000.0, -19.0, 0.0, 50_000, 0.03),
+    (-12.0, 400_000.0, -18.0, 30.0, 400_000, 0.065),
+    (-18.0, 400_000.0, -19.0, 0.0, 50_000, 0.03),
+    (-18.0, 400_000.0, -18.5, 0.0, 100_000, 0.03),
+    (-12.0, 10_000.0, 5.0, 0.0, 400_000, 0.09),
+];
+
+/// A scene on fig8 with the star at `star`°, the camera at `alt` m, a seed, and overrides; the
+/// radiance guide on a small grid so that each scene builds its table in well under a second.
+fn guided_scene(star: f64, alt: f64, seed: usize, extra: &[&str]) -> Scene {
+    let mut o = vec![
+        format!("star.elevation_deg={star}"),
+        format!("camera.altitude_m={alt}"),
+        format!("render.seed={seed}"),
+        "render.guide_resolution=[10, 24, 16, 8]".to_string(),
+    ];
+    o.extend(extra.iter().map(|s| s.to_string()));
+    Scene::load(Some(std::path::Path::new("scenes/fig8.toml")), &o).unwrap()
+}
+
+/// The guided estimator (one-sample MIS of the phase function with the precomputed radiance
+/// guide, α_g = 0.5) and the twilight mixture (guide and star lobe) are unbiased: they agree
+/// with the baseline (different seeds, Welch's t-test) on eight lines at dusk and in deep
+/// twilight, each with enough paths that 4σ of the difference is at most 3–10 % of the value (the
+/// baseline's noise dominates; 3 % on the orbit lines at −12° and −18°).
+#[test]
+fn guided_agrees_with_the_baseline() {
+    let mut failures = Vec::new();
+    for (k, &(star, alt, el, az, n, max_rel4)) in GUIDED_LINES.iter().enumerate() {
+        let base = probe(&guided_scene(star, alt, 300 + k, &[]), el, az, 550.0, n);
+        let estimator = if k % 2 == 0 { "guided" } else { "twilight" };
+        let g = probe(
+            &guided_scene(star, alt, 400 + k, &[&format!("render.ms_estimator={estimator}")]),
+            el,
+            az,
+            550.0,
+            n,
+        );
+        let t = welch(&g, &base);
+        let resolution = 4.0 * (g.stderr.powi(2) + base.stderr.powi(2)).sqrt() / base.radiance;
+        let msg = format!(
+            "star {star}°, camera {alt} m, view ({el}°, {az}°): {estimator} {:.4e} ± {:.1e}, baseline {:.4e} ± {:.1e} (t = {t:.2}, 4σ {:.1} %)",
+            g.radiance,
+            g.stderr,
+            base.radiance,
+            base.stderr,
+            100.0 * resolution
+        );
+        println!("{msg}");
+        if t.abs() >= 4.0 || !(base.radiance > 0.0 && resolution <= max_rel4) {
+            failures.push(msg);
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// A deliberately wrong guide costs variance, not bias: with the table flipped in `μ` (light
+/// expected from below the horizon; at −5.711° from 10 km, 2° above the horizon towards the
+/// star) or with half of its azimuths zeroed (at −12° from the ground, 10° above the horizon
+/// towards the star), the guided estimate agrees with the correct guide's (Welch, different
+/// seeds, 4σ of the difference at most 12 % of the value). (The flipped table at −12°, 10°
+/// towards the star, had 6.6× the correct guide's standard error: too noisy for a test with
+/// power at CI cost, hence the two lines above.)
+#[test]
+fn a_wrong_guide_changes_the_variance_not_the_mean() {
+    use dusk::guide::Corruption;
+    use dusk::integrator::{Guided, Integrator};
+    let cases = [
+        (Corruption::FlipCosine, -5.711, 10_000.0, 2.0, 200_000),
+        (Corruption::ZeroHalf, -12.0, 1.0, 10.0, 400_000),
+    ];
+    for (k, &(how, star, alt, el, n)) in cases.iter().enumerate() {
+        let good = guided_scene(star, alt, 500 + k, &["render.ms_estimator=guided"]);
+        let reference = probe(&good, el, 0.0, 550.0, n);
+        let mut bad = guided_scene(star, alt, 600 + k, &["render.ms_estimator=guided"]);
+        let Integrator::Multiple(m) = &mut bad.integrator else {
+            unreachable!()
+        };
+        let g = m.guide.as_ref().unwrap();
+        m.guide = Some(Guided {
+            fraction: g.fraction,
+            table: std::sync::Arc::new(g.table.corrupted(how)),
+        });
+        let b = probe(&bad, el, 0.0, 550.0, n);
+        let t = welch(&b, &reference);
+        let resolution = 4.0 * (b.stderr.powi(2) + reference.stderr.powi(2)).sqrt() / reference.radiance;
+        let msg = format!(
+            "{how:?} at {star}°: {:.4e} ± {:.1e}, correct guide {:.4e} ± {:.1e} (t = {t:.2}, 4σ {:.1} %)",
+            b.radiance,
+            b.stderr,
+            reference.radiance,
+            reference.stderr,
+            100.0 * resolution
+        );
+        println!("{msg}");
+        assert!(t.abs() < 4.0 && resolution <= 0.12, "{msg}");
+    }
+}

@@ -63,10 +63,15 @@ pub enum MsEstimator {
     /// One-sample MIS of the phase function with a lobe about the light's centre
     /// (Buras & Mayer 2011's detector directional importance sampling; see [`StarLobe`]).
     StarDirected,
+    /// One-sample MIS of the phase function with the precomputed radiance guide
+    /// ([`crate::guide::RadianceGuide`]).
+    Guided,
+    /// The twilight estimator: phase function, star lobe and radiance guide in one mixture.
+    Twilight,
 }
 
 crate::named_enum!(HeroMis, "hero-wavelength weighting", [Balance => "balance", Hero => "hero"]);
-crate::named_enum!(MsEstimator, "multiple-scattering estimator", [Baseline => "baseline", StarDirected => "star-directed"]);
+crate::named_enum!(MsEstimator, "multiple-scattering estimator", [Baseline => "baseline", StarDirected => "star-directed", Guided => "guided", Twilight => "twilight"]);
 crate::named_enum!(IntegratorKind, "integrator", [Single => "single", Multiple => "multiple"]);
 
 /// Single scattering: one NEE sample along the camera ray.
@@ -77,7 +82,7 @@ pub struct SingleScattering {
 }
 
 /// Multiple scattering: a volumetric path tracer (see [`multiple`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct MultipleScattering {
     pub sampler: DistanceSamplerKind,
     pub mis: HeroMis,
@@ -88,6 +93,18 @@ pub struct MultipleScattering {
     /// `None`: directions from the phase function (`render.ms_estimator = "baseline"`);
     /// `Some`: from the star-directed mixture.
     pub star_directed: Option<StarLobe>,
+    /// `Some`: the radiance guide takes a share of the direction mixture.
+    pub guide: Option<Guided>,
+}
+
+/// The radiance guide's share of the direction mixture at a medium vertex:
+/// `q(ω) = (1 − α_s − α_g)·p_phase,mix + α_s·p_lobe + α_g·p_guide(x, ω)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Guided {
+    /// Probability α_g of drawing from the guide (with the lobe's, below 1).
+    pub fraction: f64,
+    /// The precomputed table (shared by all threads and by copies of the integrator).
+    pub table: std::sync::Arc<crate::guide::RadianceGuide>,
 }
 
 /// The star-directed direction mixture at a medium vertex:
@@ -110,7 +127,7 @@ impl MultipleScattering {
 }
 
 /// An integrator with its settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Integrator {
     Single(SingleScattering),
     Multiple(MultipleScattering),

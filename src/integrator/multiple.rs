@@ -29,7 +29,7 @@
 //! (a ground reflection counts as one): a light seen directly, once, or more often.
 
 use super::single::segment_nee;
-use super::{Layers, MultipleScattering, PathSpectra, Radiance, StarLobe};
+use super::{Guided, Layers, MultipleScattering, PathSpectra, Radiance, StarLobe};
 use crate::atmosphere::{Atmosphere, MAX_CONSTITUENTS};
 use crate::distance::{DistanceSamplerKind, PreparedDistance};
 use crate::math::frame::Frame;
@@ -76,7 +76,9 @@ pub fn multiple_scattering(
         max_depth,
         light_mis,
         star_directed,
+        ref guide,
     } = *settings;
+    let guide = guide.as_ref();
     let albedo = world.ground.albedo();
     let mut out = Layers::default();
     // f/p_hero and p_k/p_hero of the path so far.
@@ -128,9 +130,10 @@ pub fn multiple_scattering(
         // Next-event estimation of a light along this segment.
         if let Some(n) = segment_nee(world, sampler, &ray, iv, ps, omega_u, u_nee, full.as_ref()) {
             let competing = if light_mis { q } else { 0.0 };
-            let p_escape = match star_directed {
-                None => n.p_escape_with(n.p_phase),
-                Some(lobe) => n.p_escape_with(lobe.mix(n.p_phase, n.sigma_s, lobe.pdf(world, n.omega))),
+            let p_escape = match (star_directed, guide) {
+                (None, None) => n.p_escape_with(n.p_phase),
+                (Some(lobe), None) => n.p_escape_with(lobe.mix(n.p_phase, n.sigma_s, lobe.pdf(world, n.omega))),
+                (lobe, Some(g)) => n.p_escape_with(guided_mix(world, lobe, g, n.x, n.omega, n.p_phase, n.sigma_s)),
             };
             let denom = mis.combine(r * (n.p_nee + p_escape * competing));
             if denom > 0.0 {
@@ -165,15 +168,26 @@ pub fn multiple_scattering(
                 // Pick a constituent in proportion to its hero scattering, sample its phase.
                 let hero_scattering: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|i| ps.k.sigma_s[i][0] * d[i]);
                 // (Star-directed: from the mixture with the lobe about the light instead.)
-                let (dir, mu) = match star_directed {
-                    None => {
+                let (dir, mu) = match (star_directed, guide) {
+                    (lobe, Some(g)) => sample_guided(
+                        world,
+                        lobe,
+                        g,
+                        x,
+                        ray.dir,
+                        &hero_scattering[..ps.k.count],
+                        sigma_s[0],
+                        ps.wl.lambda[0],
+                        u_dir,
+                    ),
+                    (None, None) => {
                         let (chosen, u0) = select_constituent(&hero_scattering[..ps.k.count], sigma_s[0], u_dir[0]);
                         let smp = atm.constituents[chosen]
                             .phase
                             .sample(ray.dir, [u0, u_dir[1]], ps.wl.lambda[0]);
                         (smp.dir, smp.mu)
                     }
-                    Some(lobe) => sample_star_directed(
+                    (Some(lobe), None) => sample_star_directed(
                         world,
                         lobe,
                         ray.dir,
@@ -192,9 +206,10 @@ pub fn multiple_scattering(
                     }
                 }
                 let p_dir = SampledSpectrum::from_fn(|k| if sigma_s[k] > 0.0 { f[k] / sigma_s[k] } else { 0.0 });
-                let p_dir = match star_directed {
-                    None => p_dir,
-                    Some(lobe) => lobe.mix(p_dir, sigma_s, lobe.pdf(world, dir)),
+                let p_dir = match (star_directed, guide) {
+                    (None, None) => p_dir,
+                    (Some(lobe), None) => lobe.mix(p_dir, sigma_s, lobe.pdf(world, dir)),
+                    (lobe, Some(g)) => guided_mix(world, lobe, g, x, dir, p_dir, sigma_s),
                 };
                 let p = p_ff * p_dir;
                 beta = beta * tau.exp_neg() * f / p[0];
@@ -338,6 +353,64 @@ pub fn sample_star_directed(
     }
 }
 
+/// The mixture density of the guided estimator at `x` towards `dir`, per wavelength:
+/// `q_k = (1 − α_s − α_g) p_phase,k + α_s p_lobe + α_g p_guide`, 0 where the mixture does not
+/// scatter.
+#[inline]
+pub fn guided_mix(
+    world: &World,
+    lobe: Option<StarLobe>,
+    g: &Guided,
+    x: DVec3,
+    dir: DVec3,
+    p_phase: SampledSpectrum,
+    sigma_s: SampledSpectrum,
+) -> SampledSpectrum {
+    let a_s = lobe.map_or(0.0, |l| l.fraction);
+    let p_lobe = lobe.map_or(0.0, |l| l.pdf(world, dir));
+    let a_g = g.fraction;
+    let rest = a_s * p_lobe + a_g * g.table.pdf(world, x, dir);
+    let a_p = 1.0 - a_s - a_g;
+    SampledSpectrum::from_fn(|k| if sigma_s[k] > 0.0 { a_p * p_phase[k] + rest } else { 0.0 })
+}
+
+/// Draws a direction at `x` after travel direction `dir_in` from the guided mixture: with
+/// probability `α_s` the star lobe, with `α_g` the radiance guide, else a constituent ∝ its
+/// hero scattering `w` and its phase function. Returns the direction and `dir_in·dir`.
+#[allow(clippy::too_many_arguments)]
+pub fn sample_guided(
+    world: &World,
+    lobe: Option<StarLobe>,
+    g: &Guided,
+    x: DVec3,
+    dir_in: DVec3,
+    w: &[f64],
+    total: f64,
+    lambda_nm: f64,
+    u: [f64; 2],
+) -> (DVec3, f64) {
+    let a_s = lobe.map_or(0.0, |l| l.fraction);
+    let a_g = g.fraction;
+    if u[0] < a_s + a_g {
+        if u[0] >= a_s {
+            let u0 = ((u[0] - a_s) / a_g).clamp(0.0, 1.0 - f64::EPSILON);
+            let dir = g.table.sample(world, x, [u0, u[1]]);
+            return (dir, dir_in.dot(dir).clamp(-1.0, 1.0));
+        }
+        let l = lobe.expect("α_s > 0 only with a lobe");
+        let (li, _, u0) = world.select_light((u[0] / a_s).min(1.0 - f64::EPSILON));
+        let s = world.lights()[li].direction();
+        let smp = PhaseFunction::HenyeyGreenstein { g: l.g }.sample(s, [u0, u[1]], lambda_nm);
+        return (smp.dir, dir_in.dot(smp.dir).clamp(-1.0, 1.0));
+    }
+    let u0 = ((u[0] - a_s - a_g) / (1.0 - a_s - a_g)).clamp(0.0, 1.0 - f64::EPSILON);
+    let (chosen, u0) = select_constituent(w, total, u0);
+    let smp = world.atmosphere.constituents[chosen]
+        .phase
+        .sample(dir_in, [u0, u[1]], lambda_nm);
+    (smp.dir, smp.mu)
+}
+
 /// `p_A,k / p_B,k` for a phase-sampled direction `omega` into light `li`'s disk from the
 /// collision `pv`, whose continuation escaped with transmittance `escape` (per wavelength):
 /// `p_A = P_light p_nee(t|ω)/Ω`, `p_B = q p_ff p_phase T_escape`.
@@ -452,10 +525,11 @@ mod tests {
                 max_depth: 32,
                 light_mis: true,
                 star_directed: None,
+                guide: None,
             };
             let zero = MultipleScattering {
                 star_directed: Some(StarLobe { fraction: 0.0, g: 0.9 }),
-                ..base
+                ..base.clone()
             };
             let ray = Ray::new(scene.camera_position(), scene.view_direction(el, az));
             let mut nonzero = 0;

@@ -29,7 +29,8 @@ pub struct NeeSample {
     /// Light-selection pmf times the distance pdf of the NEE sampler at `t`, for each
     /// wavelength as hero.
     pub p_nee: SampledSpectrum,
-    /// The light direction drawn.
+    /// The collision's position and the light direction drawn.
+    pub x: DVec3,
     pub omega: DVec3,
     /// The mixture's phase density `Σ σ_s,c p_c(ω·d) / σ_s` towards the light (0 where
     /// `σ_s = 0`), per wavelength.
@@ -131,6 +132,7 @@ pub fn segment_nee(
     Some(NeeSample {
         f,
         p_nee: ds.pdf * pmf,
+        x,
         omega,
         p_phase,
         escape_pre,

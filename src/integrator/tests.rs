@@ -35,8 +35,8 @@ pub(crate) const LINES: [(f64, f64, f64, f64); 15] = [
 
 /// The single-scattering settings of a scene.
 pub(crate) fn single_settings(s: &Scene) -> SingleScattering {
-    match s.integrator {
-        Integrator::Single(x) => x,
+    match &s.integrator {
+        Integrator::Single(x) => *x,
         Integrator::Multiple(m) => SingleScattering {
             sampler: m.sampler,
             mis: m.mis,
@@ -498,7 +498,7 @@ mod random_geometry {
                 let mut st = Stream::new(seed, i, 7);
                 let ps = PathSpectra::new(&s.world, SampledWavelengths::sample_visible(st.uniform()));
                 let a = single_scattering(&s.world, &single_settings(&s), &ray, &ps, &mut st);
-                let m = MultipleScattering { sampler: s.integrator.sampler(), mis: HeroMis::Balance, max_depth: 8, light_mis: true, star_directed: None };
+                let m = MultipleScattering { sampler: s.integrator.sampler(), mis: HeroMis::Balance, max_depth: 8, light_mis: true, star_directed: None, guide: None };
                 let b = multiple_scattering(&s.world, &m, &ray, &ps, &mut st);
                 for v in [a, b.total, b.layers.direct, b.layers.single, b.layers.multiple] {
                     prop_assert!(v.is_finite() && v.0.iter().all(|&x| x >= 0.0), "{v:?}");
@@ -515,7 +515,7 @@ mod random_geometry {
 fn the_directly_seen_star_is_the_direct_layer() {
     use crate::math::quadrature::integrate;
     let s = line_scene(20.0, 1.0, &["render.integrator=multiple"]);
-    let Integrator::Multiple(m) = s.integrator else {
+    let Integrator::Multiple(m) = s.integrator.clone() else {
         unreachable!()
     };
     let ray = Ray::new(s.camera_position(), s.star().direction());
@@ -581,6 +581,7 @@ fn two_identical_stars_give_twice_the_light() {
         max_depth: 3,
         light_mis: true,
         star_directed: None,
+        guide: None,
     };
     let multiple = |w: &World, ps: &PathSpectra, st: &mut Stream| ms.radiance_of(w, &ray, ps, st).total[0];
     let (a, sa) = stats(&two, &multiple, 2);
@@ -615,9 +616,11 @@ fn star_directed_with_two_stars_agrees_with_the_baseline() {
         max_depth: 4,
         light_mis: true,
         star_directed: None,
+        guide: None,
     };
     let sd = MultipleScattering {
         star_directed: Some(StarLobe { fraction: 0.5, g: 0.9 }),
+        guide: None,
         ..base
     };
     let n = 200_000;

@@ -124,7 +124,7 @@ pub fn output_paths(out: &Path) -> (PathBuf, PathBuf) {
 /// Writes the EXR (with metadata) and the tone-mapped PNG of a rendered film.
 pub fn write_images(scene: &Scene, film: &Film, out: &Path, seconds: f64) -> Result<(PathBuf, PathBuf), String> {
     let (exr, png) = output_paths(out);
-    let max_depth = match scene.integrator {
+    let max_depth = match &scene.integrator {
         crate::integrator::Integrator::Multiple(m) => m.max_depth.to_string(),
         crate::integrator::Integrator::Single(_) => "1".to_string(),
     };

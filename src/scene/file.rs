@@ -209,6 +209,12 @@ pub struct RenderSection {
     pub star_directed_fraction: f64,
     /// `"star-directed"`: Henyey-Greenstein asymmetry of the lobe about the star (in [0, 1)).
     pub star_directed_g: f64,
+    /// `"guided"`, `"twilight"`: probability of drawing from the radiance guide (in [0, 1);
+    /// with the lobe's share under `"twilight"`, below 1).
+    pub guide_fraction: f64,
+    /// `"guided"`, `"twilight"`: the guide's grid `[altitudes, star angles, cosines,
+    /// azimuths]` (2–128 each, cosines even; see `guide::GuideResolution`).
+    pub guide_resolution: [u32; 4],
 }
 impl Default for RenderSection {
     fn default() -> Self {
@@ -219,6 +225,8 @@ impl Default for RenderSection {
             ms_estimator: MsEstimator::Baseline,
             star_directed_fraction: 0.3,
             star_directed_g: 0.9,
+            guide_fraction: 0.5,
+            guide_resolution: [16, 48, 32, 12],
             sampler: DistanceSamplerKind::ShadowAware,
             mis: HeroMis::Balance,
             wavelength_nm: None,
@@ -377,6 +385,35 @@ impl SceneFile {
             "render.star_directed_fraction",
             r.star_directed_fraction,
             "must be in [0, 1)",
+        )?;
+        check(
+            (0.0..1.0).contains(&r.guide_fraction),
+            "render.guide_fraction",
+            r.guide_fraction,
+            "must be in [0, 1)",
+        )?;
+        if r.ms_estimator == MsEstimator::Twilight {
+            check(
+                r.guide_fraction + r.star_directed_fraction < 1.0,
+                "render.guide_fraction",
+                r.guide_fraction,
+                &format!(
+                    "must leave the phase function a share: with render.star_directed_fraction = {} it must be below {}",
+                    r.star_directed_fraction,
+                    1.0 - r.star_directed_fraction
+                ),
+            )?;
+        }
+        let [na, ns, nc, nz] = r.guide_resolution;
+        check(
+            (2..=128).contains(&na)
+                && (2..=128).contains(&ns)
+                && (2..=128).contains(&nc)
+                && nc.is_multiple_of(2)
+                && (1..=128).contains(&nz),
+            "render.guide_resolution",
+            format!("{:?}", r.guide_resolution),
+            "must be [altitudes, star angles, cosines, azimuths] with altitudes, star angles and cosines in 2–128 (cosines even) and azimuths in 1–128",
         )?;
         check(
             (0.0..1.0).contains(&r.star_directed_g),

@@ -15,12 +15,39 @@ use crate::camera::{Camera, Projection};
 use crate::distance::DistanceSamplerKind;
 use crate::film::{FILM_MEMORY_BUDGET, Film};
 use crate::ground::{Ground, SphereGround};
-use crate::integrator::{Integrator, IntegratorKind, MsEstimator, MultipleScattering, SingleScattering, StarLobe};
+use crate::guide::{GuideResolution, RadianceGuide};
+use crate::integrator::{
+    Guided, Integrator, IntegratorKind, MsEstimator, MultipleScattering, SingleScattering, StarLobe,
+};
 use crate::light::{Light, Star};
 use crate::math::DVec3;
 use crate::world::World;
 use std::fmt;
 use std::path::Path;
+use std::sync::Arc;
+
+/// The wavelengths (nm) a radiance guide sums over when the scene renders the visible spectrum.
+pub const GUIDE_WAVELENGTHS_NM: [f64; 4] = [450.0, 500.0, 550.0, 600.0];
+
+/// The radiance guide for `world` with the scene's settings: `reuse` if it was built alike,
+/// else a new one (seconds; parallel).
+fn guide_for(world: &World, rs: &RenderSection, reuse: Option<&Arc<RadianceGuide>>) -> Arc<RadianceGuide> {
+    let [a, s, c, z] = rs.guide_resolution.map(|x| x as usize);
+    let res = GuideResolution {
+        altitudes: a,
+        star_angles: s,
+        cosines: c,
+        azimuths: z,
+    };
+    let wl = rs.wavelength_nm.map_or(GUIDE_WAVELENGTHS_NM, |l| [l; 4]);
+    if let Some(g) = reuse
+        && g.resolution() == res
+        && g.wavelengths_nm == wl
+    {
+        return Arc::clone(g);
+    }
+    Arc::new(RadianceGuide::build(world, wl, res))
+}
 
 /// A scene error: one line naming where it happened and what is allowed.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -98,6 +125,12 @@ impl Scene {
 
     /// Validates a parsed scene and builds the runtime objects.
     pub fn build(source: &str, file: SceneFile) -> Result<Scene, SceneError> {
+        Scene::build_reusing(source, file, None)
+    }
+
+    /// [`Scene::build`], taking the radiance guide from `reuse` when it was built alike (for
+    /// rebuilds that change only the sampler, seed or sample count).
+    fn build_reusing(source: &str, file: SceneFile, reuse: Option<&Arc<RadianceGuide>>) -> Result<Scene, SceneError> {
         let err = |e: String| SceneError(format!("{source}: {e}"));
         file.validate().map_err(err)?;
         let r = file.planet.radius_m;
@@ -163,10 +196,17 @@ impl Scene {
                 max_depth: rs.max_depth,
                 light_mis: rs.light_mis,
                 star_directed: match rs.ms_estimator {
-                    MsEstimator::Baseline => None,
-                    MsEstimator::StarDirected => Some(StarLobe {
+                    MsEstimator::Baseline | MsEstimator::Guided => None,
+                    MsEstimator::StarDirected | MsEstimator::Twilight => Some(StarLobe {
                         fraction: rs.star_directed_fraction,
                         g: rs.star_directed_g,
+                    }),
+                },
+                guide: match rs.ms_estimator {
+                    MsEstimator::Baseline | MsEstimator::StarDirected => None,
+                    MsEstimator::Guided | MsEstimator::Twilight => Some(Guided {
+                        fraction: rs.guide_fraction,
+                        table: guide_for(&world, rs, reuse),
                     }),
                 },
             }),
@@ -204,7 +244,11 @@ impl Scene {
     fn rebuilt(&self, edit: impl FnOnce(&mut SceneFile)) -> Result<Scene, SceneError> {
         let mut file = self.file.clone();
         edit(&mut file);
-        Scene::build(&self.source, file)
+        let reuse = match &self.integrator {
+            Integrator::Multiple(m) => m.guide.as_ref().map(|g| &g.table),
+            Integrator::Single(_) => None,
+        };
+        Scene::build_reusing(&self.source, file, reuse)
     }
 
     /// The same scene with another distance sampler.
@@ -235,6 +279,8 @@ impl Scene {
         f.render.ms_estimator = d.ms_estimator;
         f.render.star_directed_fraction = d.star_directed_fraction;
         f.render.star_directed_g = d.star_directed_g;
+        f.render.guide_fraction = d.guide_fraction;
+        f.render.guide_resolution = d.guide_resolution;
         f.render.sampler = DistanceSamplerKind::ShadowAware;
         f.render.spp = 1;
         f.render.seed = 0;

@@ -62,7 +62,7 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
         o.extend(extra.iter().map(|s| s.to_string()));
         Scene::load(None, &o)
     };
-    let star = |s: &Scene| match s.integrator {
+    let star = |s: &Scene| match &s.integrator {
         Integrator::Multiple(m) => m.star_directed,
         Integrator::Single(_) => panic!("single"),
     };
@@ -81,8 +81,65 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
     );
     // Not physical content: references are shared with the baseline.
     assert_eq!(s.reference_key(), multiple(&[]).unwrap().reference_key());
-    let e = multiple(&["render.ms_estimator=guided"]).unwrap_err().0;
-    assert!(e.contains("guided") && e.contains("star-directed"), "{e}");
+    let e = multiple(&["render.ms_estimator=guide"]).unwrap_err().0;
+    assert!(
+        e.contains("guide") && e.contains("star-directed") && e.contains("twilight"),
+        "{e}"
+    );
+    // The guide: its share and grid reach the integrator; the twilight mixture has both.
+    let guide = |s: &Scene| match &s.integrator {
+        Integrator::Multiple(m) => m.guide.as_ref().map(|g| (g.fraction, g.table.resolution())),
+        Integrator::Single(_) => panic!("single"),
+    };
+    let small = "render.guide_resolution=[4, 6, 8, 3]";
+    let g = multiple(&["render.ms_estimator=guided", "render.guide_fraction=0.6", small]).unwrap();
+    let res = crate::guide::GuideResolution {
+        altitudes: 4,
+        star_angles: 6,
+        cosines: 8,
+        azimuths: 3,
+    };
+    assert_eq!((guide(&g), star(&g)), (Some((0.6, res)), None));
+    let t = multiple(&["render.ms_estimator=twilight", small]).unwrap();
+    assert_eq!(
+        (guide(&t), star(&t)),
+        (Some((0.5, res)), Some(StarLobe { fraction: 0.3, g: 0.9 }))
+    );
+    assert_eq!(guide(&multiple(&["render.ms_estimator=star-directed"]).unwrap()), None);
+    assert_eq!(g.reference_key(), multiple(&[]).unwrap().reference_key());
+    // A rebuilt scene (another seed) shares the table instead of building it again.
+    let same = |a: &Scene, b: &Scene| match (&a.integrator, &b.integrator) {
+        (Integrator::Multiple(x), Integrator::Multiple(y)) => {
+            std::sync::Arc::ptr_eq(&x.guide.as_ref().unwrap().table, &y.guide.as_ref().unwrap().table)
+        }
+        _ => false,
+    };
+    assert!(same(&g, &g.with_seed_and_spp(9, 4)));
+    for (set, key, allowed) in [
+        ("render.guide_fraction=1.0", "render.guide_fraction", "[0, 1)"),
+        (
+            "render.guide_resolution=[1, 6, 8, 3]",
+            "render.guide_resolution",
+            "2–128",
+        ),
+        (
+            "render.guide_resolution=[4, 6, 7, 3]",
+            "render.guide_resolution",
+            "even",
+        ),
+        (
+            "render.guide_resolution=[4, 6, 8, 0]",
+            "render.guide_resolution",
+            "1–128",
+        ),
+    ] {
+        let e = multiple(&["render.ms_estimator=guided", set]).unwrap_err().0;
+        assert!(e.contains(key) && e.contains(allowed), "{set}: {e}");
+    }
+    let e = multiple(&["render.ms_estimator=twilight", "render.guide_fraction=0.8", small])
+        .unwrap_err()
+        .0;
+    assert!(e.contains("render.guide_fraction") && e.contains("below 0.7"), "{e}");
     for (set, key) in [
         ("render.star_directed_fraction=1.0", "render.star_directed_fraction"),
         ("render.star_directed_fraction=-0.1", "render.star_directed_fraction"),

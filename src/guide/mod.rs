@@ -1,0 +1,523 @@
+//! A precomputed, spherically symmetric radiance guide for direction sampling at twilight.
+//!
+//! Under a distant star the atmosphere's singly scattered radiance is symmetric about the axis
+//! through the planet's centre towards the star, so the radiance arriving at a point `x` from a
+//! direction `ω` depends on four numbers only (Bruneton & Neyret 2008): the altitude, the
+//! star's zenith angle at `x`, and `ω`'s zenith cosine `μ` and azimuth `φ` about the star's
+//! azimuth (mirror-symmetric in `φ`). Before rendering, [`RadianceGuide::build`] fills, at each
+//! node of an `(altitude, star angle)` grid, a piecewise-constant distribution over `(μ, φ)`
+//! cells proportional to the single-scattered radiance `L₁(x, ω)` (Gauss-Legendre quadrature in
+//! opacity over the ray's lit intervals, at a few wavelengths), times the cell's solid angle.
+//!
+//! At a path vertex the guide draws a direction from the bilinear blend of the four nodes
+//! around `x` (a node is chosen with its blending weight, then a cell, then a point uniform in
+//! `μ` and `φ` inside it), and [`RadianceGuide::pdf`] returns the blend's density, so the
+//! integrator can weight a guided direction by one-sample MIS with the phase function
+//! (Herholz et al. 2019 use a guide this way). The guide shapes the sampling only: a wrong
+//! table costs variance, never bias, as long as the phase function keeps a share of the
+//! mixture. A node where nothing is lit holds the uniform distribution on the sphere.
+//!
+//! The azimuth is mirrored: `φ ∈ [0, π]` cells are drawn with either sign, each with
+//! probability ½. The zenith cosine's cell edges are `μ = v|v|` for `v` uniform in `[−1, 1]`,
+//! fine near the horizon where the lit shell is seen from below.
+
+use crate::atmosphere::MAX_CONSTITUENTS;
+use crate::distance::shadow::lit_intervals;
+use crate::integrator::PathSpectra;
+use crate::math::frame::Frame;
+use crate::math::{DVec3, Ray};
+use crate::spectral::{SampledSpectrum, SampledWavelengths};
+use crate::world::World;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// The guide's grid: nodes in altitude and star angle, cells in `μ` and `φ`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GuideResolution {
+    /// Altitude nodes from the ground to the top of the atmosphere (≥ 2).
+    pub altitudes: usize,
+    /// Star-angle nodes from 0 (star at the zenith) to π (at the nadir) (≥ 2).
+    pub star_angles: usize,
+    /// Cells in the zenith cosine (≥ 2, even).
+    pub cosines: usize,
+    /// Cells in the azimuth over `[0, π]` (≥ 1).
+    pub azimuths: usize,
+}
+
+impl Default for GuideResolution {
+    fn default() -> Self {
+        GuideResolution {
+            altitudes: 16,
+            star_angles: 48,
+            cosines: 32,
+            azimuths: 12,
+        }
+    }
+}
+
+/// Gauss-Legendre nodes in opacity per lit interval in the build's quadrature.
+const QUADRATURE_NODES: usize = 8;
+/// Altitude scale of the node spacing (m): nodes are uniform in `ln(1 + h/H₀)`.
+const ALTITUDE_SCALE: f64 = 2000.0;
+
+/// One light's table (its axis is the light's centre direction).
+#[derive(Clone, Debug)]
+struct LightGuide {
+    axis: DVec3,
+    /// Per node `(altitude, star angle)`: the cells' probabilities, `cosines × azimuths`,
+    /// row-major in `μ`.
+    prob: Vec<f64>,
+    /// Per node: the marginal CDF over `μ` cells (`cosines + 1` entries).
+    cdf_mu: Vec<f64>,
+    /// Per node and `μ` cell: the conditional CDF over `φ` cells (`azimuths + 1` entries).
+    cdf_phi: Vec<f64>,
+}
+
+/// The guide: one table per light, mixed by the lights' selection pmf.
+#[derive(Clone, Debug)]
+pub struct RadianceGuide {
+    res: GuideResolution,
+    ground_radius: f64,
+    top_radius: f64,
+    log_span: f64,
+    lights: Vec<LightGuide>,
+    /// Zenith-cosine cell edges (`cosines + 1`).
+    mu_edges: Vec<f64>,
+    /// The wavelengths the radiance was summed over.
+    pub wavelengths_nm: [f64; 4],
+}
+
+impl PartialEq for RadianceGuide {
+    /// Two guides are equal when they were built alike (tables are a function of the world
+    /// and these).
+    fn eq(&self, other: &Self) -> bool {
+        self.res == other.res
+            && self.wavelengths_nm == other.wavelengths_nm
+            && self.ground_radius == other.ground_radius
+            && self.top_radius == other.top_radius
+            && self.lights.len() == other.lights.len()
+            && self.lights.iter().zip(&other.lights).all(|(a, b)| a.axis == b.axis)
+    }
+}
+
+/// A deliberate corruption of a guide's table, for tests: the mean must not move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Corruption {
+    /// The cells' probabilities reversed in `μ` (light expected from below the horizon).
+    FlipCosine,
+    /// Half of the cells (those with `φ` beyond π/2) set to zero, the rest renormalised.
+    ZeroHalf,
+}
+
+impl RadianceGuide {
+    /// Builds the guide for `world`'s lights, summing the radiance over `wavelengths_nm`
+    /// (four lanes, as one path's spectrum). Parallel over the nodes.
+    pub fn build(world: &World, wavelengths_nm: [f64; 4], res: GuideResolution) -> RadianceGuide {
+        assert!(
+            res.altitudes >= 2
+                && res.star_angles >= 2
+                && res.cosines >= 2
+                && res.cosines.is_multiple_of(2)
+                && res.azimuths >= 1,
+            "bad guide resolution {res:?}"
+        );
+        let atm = &world.atmosphere;
+        let ground_radius = world.ground.min_radius();
+        let top_radius = atm.top_radius;
+        let log_span = ((top_radius - ground_radius) / ALTITUDE_SCALE).ln_1p();
+        let mu_edges: Vec<f64> = (0..=res.cosines)
+            .map(|j| {
+                let v = 2.0 * j as f64 / res.cosines as f64 - 1.0;
+                (v * v.abs()).clamp(-1.0, 1.0)
+            })
+            .collect();
+        let wl = SampledWavelengths {
+            lambda: wavelengths_nm,
+            pdf: [1.0; 4],
+        };
+        let ps = PathSpectra::new(world, wl);
+        let mut guide = RadianceGuide {
+            res,
+            ground_radius,
+            top_radius,
+            log_span,
+            lights: Vec::new(),
+            mu_edges,
+            wavelengths_nm,
+        };
+        let cells = res.cosines * res.azimuths;
+        for light in world.lights() {
+            let axis = light.direction();
+            let nodes: Vec<(usize, usize)> = (0..res.altitudes)
+                .flat_map(|i| (0..res.star_angles).map(move |j| (i, j)))
+                .collect();
+            let tables: Vec<Vec<f64>> = nodes
+                .par_iter()
+                .map(|&(i, j)| guide.node_radiance(world, &ps, axis, i, j))
+                .collect();
+            let mut lg = LightGuide {
+                axis,
+                prob: Vec::with_capacity(nodes.len() * cells),
+                cdf_mu: Vec::with_capacity(nodes.len() * (res.cosines + 1)),
+                cdf_phi: Vec::with_capacity(nodes.len() * res.cosines * (res.azimuths + 1)),
+            };
+            for radiance in tables {
+                guide.push_node(&mut lg, &radiance);
+            }
+            guide.lights.push(lg);
+        }
+        guide
+    }
+
+    /// The grid this guide was built on.
+    pub fn resolution(&self) -> GuideResolution {
+        self.res
+    }
+
+    /// Memory held by the tables (bytes).
+    pub fn bytes(&self) -> usize {
+        self.lights
+            .iter()
+            .map(|l| 8 * (l.prob.len() + l.cdf_mu.len() + l.cdf_phi.len()))
+            .sum::<usize>()
+            + 8 * self.mu_edges.len()
+    }
+
+    /// The same guide with its tables corrupted (for tests of unbiasedness).
+    pub fn corrupted(&self, how: Corruption) -> RadianceGuide {
+        let res = self.res;
+        let cells = res.cosines * res.azimuths;
+        let mut out = RadianceGuide {
+            lights: Vec::new(),
+            ..self.clone()
+        };
+        for l in &self.lights {
+            let mut lg = LightGuide {
+                axis: l.axis,
+                prob: Vec::new(),
+                cdf_mu: Vec::new(),
+                cdf_phi: Vec::new(),
+            };
+            for node in l.prob.chunks(cells) {
+                let mut w: Vec<f64> = node.to_vec();
+                match how {
+                    Corruption::FlipCosine => {
+                        for a in 0..res.cosines / 2 {
+                            for k in 0..res.azimuths {
+                                w.swap(a * res.azimuths + k, (res.cosines - 1 - a) * res.azimuths + k);
+                            }
+                        }
+                    }
+                    Corruption::ZeroHalf => {
+                        for (c, x) in w.iter_mut().enumerate() {
+                            if (c % res.azimuths) as f64 + 0.5 > res.azimuths as f64 / 2.0 {
+                                *x = 0.0;
+                            }
+                        }
+                    }
+                }
+                // Back to radiance per solid angle, as push_node expects.
+                let radiance: Vec<f64> = w
+                    .iter()
+                    .enumerate()
+                    .map(|(c, &p)| p / self.cell_solid_angle(c / res.azimuths))
+                    .collect();
+                out.push_node(&mut lg, &radiance);
+            }
+            out.lights.push(lg);
+        }
+        out
+    }
+
+    /// Solid angle of a cell in row `j` (`Δμ · Δφ`, both mirror halves).
+    #[inline]
+    fn cell_solid_angle(&self, j: usize) -> f64 {
+        (self.mu_edges[j + 1] - self.mu_edges[j]) * 2.0 * PI / self.res.azimuths as f64
+    }
+
+    /// Altitude of node `i` (m above the ground's lowest radius).
+    #[inline]
+    fn node_altitude(&self, i: usize) -> f64 {
+        let u = i as f64 / (self.res.altitudes - 1) as f64;
+        ALTITUDE_SCALE * (u * self.log_span).exp_m1()
+    }
+
+    /// Position and local frame of node `(i, j)` for a light along `axis`: `z` up, `x`
+    /// towards the star's azimuth.
+    fn node_frame(&self, axis: DVec3, i: usize, j: usize) -> (DVec3, Frame) {
+        let theta = PI * j as f64 / (self.res.star_angles - 1) as f64;
+        let perp = Frame::from_z(axis).x;
+        let up = (axis * theta.cos() + perp * theta.sin()).normalize();
+        // Keep the node strictly inside the shell.
+        let h = self
+            .node_altitude(i)
+            .clamp(1.0, self.top_radius - self.ground_radius - 1.0);
+        (up * (self.ground_radius + h), local_frame(up, axis))
+    }
+
+    /// The single-scattered radiance (summed over the lanes) of every cell centre of node
+    /// `(i, j)`, row-major in `μ`.
+    fn node_radiance(&self, world: &World, ps: &PathSpectra, axis: DVec3, i: usize, j: usize) -> Vec<f64> {
+        let (x, frame) = self.node_frame(axis, i, j);
+        let res = self.res;
+        let mut out = Vec::with_capacity(res.cosines * res.azimuths);
+        for a in 0..res.cosines {
+            let mu = 0.5 * (self.mu_edges[a] + self.mu_edges[a + 1]);
+            for k in 0..res.azimuths {
+                let phi = PI * (k as f64 + 0.5) / res.azimuths as f64;
+                let s = (1.0 - mu * mu).max(0.0).sqrt();
+                let dir = frame.to_world(DVec3::new(s * phi.cos(), s * phi.sin(), mu)).normalize();
+                out.push(single_scattered(world, ps, &Ray::new(x, dir), axis));
+            }
+        }
+        out
+    }
+
+    /// Appends one node's distribution from its cells' radiance (per solid angle).
+    fn push_node(&self, lg: &mut LightGuide, radiance: &[f64]) {
+        let res = self.res;
+        let mut w: Vec<f64> = radiance
+            .iter()
+            .enumerate()
+            .map(|(c, &l)| {
+                if l.is_finite() && l > 0.0 {
+                    l * self.cell_solid_angle(c / res.azimuths)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let mut total: f64 = w.iter().sum();
+        if !(total > 0.0) {
+            // Nothing lit: the uniform distribution on the sphere.
+            for (c, x) in w.iter_mut().enumerate() {
+                *x = self.cell_solid_angle(c / res.azimuths);
+            }
+            total = w.iter().sum();
+        }
+        let mut acc = 0.0;
+        lg.cdf_mu.push(0.0);
+        for a in 0..res.cosines {
+            let row = &w[a * res.azimuths..(a + 1) * res.azimuths];
+            let row_sum: f64 = row.iter().sum();
+            acc += row_sum / total;
+            lg.cdf_mu.push(acc);
+            let mut racc = 0.0;
+            lg.cdf_phi.push(0.0);
+            for &x in row {
+                racc += if row_sum > 0.0 {
+                    x / row_sum
+                } else {
+                    1.0 / res.azimuths as f64
+                };
+                lg.cdf_phi.push(racc);
+            }
+        }
+        lg.prob.extend(w.iter().map(|x| x / total));
+    }
+
+    /// The four nodes around `x` (flat indices) and their bilinear weights, for a light along
+    /// `axis`; with `x`'s local frame.
+    #[inline]
+    fn neighbours(&self, x: DVec3, axis: DVec3) -> ([usize; 4], [f64; 4], Frame) {
+        let r = x.length();
+        let up = x / r;
+        let h = (r - self.ground_radius).max(0.0);
+        let fi = ((h / ALTITUDE_SCALE).ln_1p() / self.log_span * (self.res.altitudes - 1) as f64)
+            .clamp(0.0, (self.res.altitudes - 1) as f64);
+        let theta = up.dot(axis).clamp(-1.0, 1.0).acos();
+        let fj = (theta / PI * (self.res.star_angles - 1) as f64).clamp(0.0, (self.res.star_angles - 1) as f64);
+        let (i0, j0) = (
+            (fi as usize).min(self.res.altitudes - 2),
+            (fj as usize).min(self.res.star_angles - 2),
+        );
+        let (wi, wj) = (fi - i0 as f64, fj - j0 as f64);
+        let ns = self.res.star_angles;
+        let idx = |i: usize, j: usize| i * ns + j;
+        (
+            [idx(i0, j0), idx(i0, j0 + 1), idx(i0 + 1, j0), idx(i0 + 1, j0 + 1)],
+            [(1.0 - wi) * (1.0 - wj), (1.0 - wi) * wj, wi * (1.0 - wj), wi * wj],
+            local_frame(up, axis),
+        )
+    }
+
+    /// Draws a direction at `x` from two uniform numbers (a light by `world`'s pmf, a node by
+    /// its blending weight, a `μ` cell, a `φ` cell and sign, a point in the cell).
+    pub fn sample(&self, world: &World, x: DVec3, u: [f64; 2]) -> DVec3 {
+        let (li, _, u0) = world.select_light(u[0]);
+        let lg = &self.lights[li];
+        let (nodes, w, frame) = self.neighbours(x, lg.axis);
+        let (n, u0) = pick(&w, u0);
+        let node = nodes[n];
+        let res = self.res;
+        let cdf = &lg.cdf_mu[node * (res.cosines + 1)..(node + 1) * (res.cosines + 1)];
+        let (a, u0) = invert_cdf(cdf, u0);
+        let base = (node * res.cosines + a) * (res.azimuths + 1);
+        let cdf = &lg.cdf_phi[base..base + res.azimuths + 1];
+        // The sign of φ from the first half of u[1], the cell from the rest.
+        let (sign, u1) = if u[1] < 0.5 {
+            (1.0, 2.0 * u[1])
+        } else {
+            (-1.0, (2.0 * u[1] - 1.0).min(1.0 - f64::EPSILON))
+        };
+        let (k, u1) = invert_cdf(cdf, u1);
+        let mu = self.mu_edges[a] + u0 * (self.mu_edges[a + 1] - self.mu_edges[a]);
+        let phi = sign * PI * (k as f64 + u1) / res.azimuths as f64;
+        let s = (1.0 - mu * mu).max(0.0).sqrt();
+        let dir = frame.to_world(DVec3::new(s * phi.cos(), s * phi.sin(), mu)).normalize();
+        debug_assert!(dir.is_finite(), "non-finite guided direction at {x:?}");
+        dir
+    }
+
+    /// The density (sr⁻¹) with which [`RadianceGuide::sample`] draws `dir` at `x`.
+    pub fn pdf(&self, world: &World, x: DVec3, dir: DVec3) -> f64 {
+        let res = self.res;
+        let mut p = 0.0;
+        for (li, lg) in self.lights.iter().enumerate() {
+            let (nodes, w, frame) = self.neighbours(x, lg.axis);
+            let l = frame.to_local(dir);
+            let mu = l.z.clamp(-1.0, 1.0);
+            let v = mu.signum() * mu.abs().sqrt();
+            let a = (((v + 1.0) * 0.5 * res.cosines as f64) as usize).min(res.cosines - 1);
+            // Rounding at an edge: the cell whose edges hold μ.
+            let a = if mu < self.mu_edges[a] && a > 0 {
+                a - 1
+            } else if mu > self.mu_edges[a + 1] && a + 1 < res.cosines {
+                a + 1
+            } else {
+                a
+            };
+            let phi = l.y.atan2(l.x).abs();
+            let k = ((phi / PI * res.azimuths as f64) as usize).min(res.azimuths - 1);
+            let cell = a * res.azimuths + k;
+            let mut pl = 0.0;
+            for (n, &wn) in nodes.iter().zip(&w) {
+                if wn > 0.0 {
+                    pl += wn * lg.prob[n * res.cosines * res.azimuths + cell];
+                }
+            }
+            p += world.light_pmf(li) * pl / self.cell_solid_angle(a);
+        }
+        p
+    }
+}
+
+/// The local frame at a point with zenith `up`: `x` towards the horizontal projection of
+/// `axis` (any horizontal direction when `axis` is vertical).
+#[inline]
+fn local_frame(up: DVec3, axis: DVec3) -> Frame {
+    let h = axis - up * axis.dot(up);
+    let len = h.length();
+    if len < 1e-9 {
+        return Frame::from_z(up);
+    }
+    let x = h / len;
+    Frame {
+        x,
+        y: up.cross(x),
+        z: up,
+    }
+}
+
+/// Picks index `i` with probability `w[i]` (Σ w = 1) and rescales `u`.
+#[inline]
+fn pick(w: &[f64; 4], u: f64) -> (usize, f64) {
+    let mut acc = 0.0;
+    let last = w.iter().rposition(|&x| x > 0.0).unwrap_or(3);
+    for (i, &wi) in w.iter().enumerate() {
+        if wi > 0.0 && (u < acc + wi || i == last) {
+            return (i, ((u - acc) / wi).clamp(0.0, 1.0 - f64::EPSILON));
+        }
+        acc += wi;
+    }
+    (last, 0.5)
+}
+
+/// The cell `i` with `cdf[i] ≤ u < cdf[i+1]` (skipping empty cells) and `u` rescaled in it.
+#[inline]
+fn invert_cdf(cdf: &[f64], u: f64) -> (usize, f64) {
+    let n = cdf.len() - 1;
+    let total = cdf[n];
+    let target = u * total;
+    let mut i = cdf.partition_point(|&c| c <= target).saturating_sub(1).min(n - 1);
+    // Land on a cell with mass (rounding can leave target on an empty cell's edge).
+    while i + 1 < n && cdf[i + 1] <= cdf[i] {
+        i += 1;
+    }
+    while cdf[i + 1] <= cdf[i] && i > 0 {
+        i -= 1;
+    }
+    let width = cdf[i + 1] - cdf[i];
+    let rest = if width > 0.0 { (target - cdf[i]) / width } else { 0.5 };
+    (i, rest.clamp(0.0, 1.0 - f64::EPSILON))
+}
+
+/// The Gauss-Legendre rule of the build's quadrature, on `[−1, 1]`.
+fn gauss_legendre_nodes() -> &'static (Vec<f64>, Vec<f64>) {
+    static RULE: std::sync::OnceLock<(Vec<f64>, Vec<f64>)> = std::sync::OnceLock::new();
+    RULE.get_or_init(|| crate::math::quadrature::gauss_legendre(QUADRATURE_NODES))
+}
+
+/// Single-scattered radiance per unit irradiance along `-ray.dir` at the ray origin, summed
+/// over the lanes of `ps`, from a light at the centre direction `axis` (a point star): the
+/// Gauss-Legendre rule in the hero's opacity over each lit interval.
+pub fn single_scattered(world: &World, ps: &PathSpectra, ray: &Ray, axis: DVec3) -> f64 {
+    let atm = &world.atmosphere;
+    let Some(iv) = world.interval(ray) else {
+        return 0.0;
+    };
+    let lit = lit_intervals(ray, iv.t0, iv.t1, axis, world.ground.exact_shadow_radius());
+    let weights: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|c| ps.k.sigma_t[c][0]);
+    let mu_scatter = axis.dot(ray.dir).clamp(-1.0, 1.0);
+    let phase: [SampledSpectrum; MAX_CONSTITUENTS] = std::array::from_fn(|c| {
+        atm.constituents
+            .get(c)
+            .map_or(SampledSpectrum::zero(), |con| con.phase.eval(mu_scatter, &ps.wl))
+    });
+    let (r0, mu0) = ray.origin_radius_mu();
+    let mut total = 0.0;
+    for &(a, b) in &lit.intervals[..lit.count] {
+        let tau_a = atm.optical_depth(ray, iv.t0, a, &ps.k);
+        let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, a);
+        let full = atm.columns_r_mu(ra, mua, b - a);
+        let tau_h: f64 = (0..ps.k.count).map(|c| weights[c] * full[c]).sum();
+        if !(tau_h > 0.0) {
+            continue;
+        }
+        let opacity = -(-tau_h).exp_m1();
+        let (gx, gw) = gauss_legendre_nodes();
+        for q in 0..QUADRATURE_NODES {
+            let o = opacity * 0.5 * (gx[q] + 1.0);
+            let target = -(-o).ln_1p();
+            let Some((s, col)) = atm.invert_in_segment(ra, mua, b - a, &full, target, &weights) else {
+                continue;
+            };
+            let y = ray.at(a + s);
+            let d = atm.densities(y.length());
+            let (_, sigma_t) = crate::atmosphere::Atmosphere::sigma_from_densities(&d, &ps.k);
+            if !(sigma_t[0] > 0.0) {
+                continue;
+            }
+            let to_star = Ray::new(y, axis);
+            if world.ground.occluded(&to_star) {
+                continue;
+            }
+            let tau_star = atm.optical_depth_to_space(&to_star, &ps.k);
+            let tau_cam = tau_a + crate::atmosphere::Atmosphere::tau_from_columns(&col, &ps.k);
+            let mut scatter = SampledSpectrum::zero();
+            for c in 0..ps.k.count {
+                if d[c] > 0.0 {
+                    scatter += ps.k.sigma_s[c] * phase[c] * d[c];
+                }
+            }
+            // dO = σ_t,hero T_hero(a, t) dt.
+            let jac = sigma_t[0] * (-(target)).exp();
+            let v = scatter * (tau_cam + tau_star).exp_neg();
+            total += v.0.iter().sum::<f64>() * opacity * 0.5 * gw[q] / jac;
+        }
+    }
+    total
+}
+
+#[cfg(test)]
+mod tests;
