@@ -125,13 +125,14 @@ fn find_cycle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>>
 }
 
 /// The modules below `scene`, bottom to top.
-const LOWER: [&str; 9] = [
+const LOWER: [&str; 10] = [
     "math",
     "atmosphere",
     "light",
     "ground",
     "world",
     "distance",
+    "guide",
     "integrator",
     "camera",
     "film",
@@ -145,6 +146,7 @@ fn the_module_graph_has_no_cycle() {
         assert!(graph.contains_key(*m), "no module {m}: {:?}", graph.keys());
     }
     assert!(graph["integrator"].contains("world") && graph["scene"].contains("world"));
+    assert!(graph["integrator"].contains("guide") && graph["guide"].contains("world"));
     if let Some(c) = find_cycle(&graph) {
         panic!("module cycle: {}", c.join(" → "));
     }

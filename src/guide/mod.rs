@@ -21,9 +21,8 @@
 //! probability ½. The zenith cosine's cell edges are `μ = v|v|` for `v` uniform in `[−1, 1]`,
 //! fine near the horizon where the lit shell is seen from below.
 
-use crate::atmosphere::MAX_CONSTITUENTS;
+use crate::atmosphere::{Coefficients, MAX_CONSTITUENTS};
 use crate::distance::shadow::lit_intervals;
-use crate::integrator::PathSpectra;
 use crate::math::frame::Frame;
 use crate::math::{DVec3, Ray};
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
@@ -135,7 +134,10 @@ impl RadianceGuide {
             lambda: wavelengths_nm,
             pdf: [1.0; 4],
         };
-        let ps = PathSpectra::new(world, wl);
+        let ps = Lanes {
+            wl,
+            k: world.atmosphere.coefficients(&wl),
+        };
         let mut guide = RadianceGuide {
             res,
             ground_radius,
@@ -257,7 +259,7 @@ impl RadianceGuide {
 
     /// The single-scattered radiance (summed over the lanes) of every cell centre of node
     /// `(i, j)`, row-major in `μ`.
-    fn node_radiance(&self, world: &World, ps: &PathSpectra, axis: DVec3, i: usize, j: usize) -> Vec<f64> {
+    fn node_radiance(&self, world: &World, ps: &Lanes, axis: DVec3, i: usize, j: usize) -> Vec<f64> {
         let (x, frame) = self.node_frame(axis, i, j);
         let res = self.res;
         let mut out = Vec::with_capacity(res.cosines * res.azimuths);
@@ -452,6 +454,13 @@ fn invert_cdf(cdf: &[f64], u: f64) -> (usize, f64) {
     (i, rest.clamp(0.0, 1.0 - f64::EPSILON))
 }
 
+/// The wavelengths a guide is built at and the constituents' coefficients there.
+#[derive(Clone, Copy, Debug)]
+pub struct Lanes {
+    pub wl: SampledWavelengths,
+    pub k: Coefficients,
+}
+
 /// The Gauss-Legendre rule of the build's quadrature, on `[−1, 1]`.
 fn gauss_legendre_nodes() -> &'static (Vec<f64>, Vec<f64>) {
     static RULE: std::sync::OnceLock<(Vec<f64>, Vec<f64>)> = std::sync::OnceLock::new();
@@ -461,7 +470,7 @@ fn gauss_legendre_nodes() -> &'static (Vec<f64>, Vec<f64>) {
 /// Single-scattered radiance per unit irradiance along `-ray.dir` at the ray origin, summed
 /// over the lanes of `ps`, from a light at the centre direction `axis` (a point star): the
 /// Gauss-Legendre rule in the hero's opacity over each lit interval.
-pub fn single_scattered(world: &World, ps: &PathSpectra, ray: &Ray, axis: DVec3) -> f64 {
+pub fn single_scattered(world: &World, ps: &Lanes, ray: &Ray, axis: DVec3) -> f64 {
     let atm = &world.atmosphere;
     let Some(iv) = world.interval(ray) else {
         return 0.0;

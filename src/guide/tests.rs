@@ -73,13 +73,14 @@ fn guide_quadrature_matches_the_reference() {
     let scene = fig8(-6.0);
     let world = &scene.world;
     let light = world.lights()[0];
-    let ps = PathSpectra::new(
-        world,
-        SampledWavelengths {
-            lambda: [550.0; 4],
-            pdf: [1.0; 4],
-        },
-    );
+    let wl = SampledWavelengths {
+        lambda: [550.0; 4],
+        pdf: [1.0; 4],
+    };
+    let ps = Lanes {
+        wl,
+        k: world.atmosphere.coefficients(&wl),
+    };
     let s = light.direction();
     let mut checked = 0;
     for &(h, el, az) in &[

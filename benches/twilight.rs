@@ -1,0 +1,68 @@
+//! Twilight multiple scattering: the radiance guide's precomputation (seconds; the table's
+//! memory is printed) and the cost of one path at −12° towards the zenith for each
+//! multiple-scattering estimator (`render.ms_estimator`), hero wavelengths over the visible.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use dusk::guide::{GuideResolution, RadianceGuide};
+use dusk::integrator::{Integrator, MsEstimator, PathSpectra};
+use dusk::math::Ray;
+use dusk::sampling::Stream;
+use dusk::scene::Scene;
+use dusk::spectral::SampledWavelengths;
+use std::hint::black_box;
+
+fn fig8(extra: &[&str]) -> Scene {
+    let mut o = vec!["star.elevation_deg=-12".to_string()];
+    o.extend(extra.iter().map(|s| s.to_string()));
+    Scene::load(Some(std::path::Path::new("scenes/fig8.toml")), &o).unwrap()
+}
+
+fn guide_build(c: &mut Criterion) {
+    let scene = fig8(&[]);
+    let mut g = c.benchmark_group("guide_build");
+    g.sample_size(10);
+    for (name, res) in [
+        (
+            "small-10x24x16x8",
+            GuideResolution {
+                altitudes: 10,
+                star_angles: 24,
+                cosines: 16,
+                azimuths: 8,
+            },
+        ),
+        ("default-16x48x32x12", GuideResolution::default()),
+    ] {
+        let table = RadianceGuide::build(&scene.world, [550.0; 4], res);
+        println!("guide {name}: {:.2} MiB", table.bytes() as f64 / (1 << 20) as f64);
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(RadianceGuide::build(&scene.world, [450.0, 500.0, 550.0, 600.0], res)))
+        });
+    }
+    g.finish();
+}
+
+fn path_cost(c: &mut Criterion) {
+    let mut g = c.benchmark_group("twilight_path_minus12_zenith");
+    g.throughput(Throughput::Elements(1));
+    for est in MsEstimator::ALL {
+        let scene = fig8(&[&format!("render.ms_estimator={}", est.name())]);
+        let Integrator::Multiple(m) = &scene.integrator else {
+            panic!("fig8 is a multiple-scattering scene")
+        };
+        let ray = Ray::new(scene.camera_position(), scene.view_direction(90.0, 0.0));
+        let mut i = 0u64;
+        g.bench_function(est.name(), |b| {
+            b.iter(|| {
+                i += 1;
+                let mut st = Stream::new(i, 0, 1);
+                let ps = PathSpectra::new(&scene.world, SampledWavelengths::sample_visible(st.uniform()));
+                black_box(m.radiance_of(&scene.world, &ray, &ps, &mut st))
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, guide_build, path_cost);
+criterion_main!(benches);
