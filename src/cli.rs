@@ -26,6 +26,18 @@ pub enum Command {
     Compare(CompareArgs),
     /// Re-expose an EXR written by dusk (or any RGB EXR) as a tone-mapped PNG.
     Tonemap(TonemapArgs),
+    /// Merge the partial EXRs of a render split with `render --part` into its EXR and PNG.
+    Merge(MergeArgs),
+}
+
+/// `I/N` for `--part`.
+fn parse_part(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("{s:?}: expected I/N, part I (from 0) of N, e.g. 0/4");
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    Ok((
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    ))
 }
 
 fn parse_sampler(s: &str) -> Result<DistanceSamplerKind, String> {
@@ -90,9 +102,36 @@ pub struct RenderArgs {
     /// Image height in pixels (overrides camera.height).
     #[arg(long)]
     pub height: Option<u32>,
+    /// Output path without extension: writes PATH.exr and PATH.png (default dusk); a part writes
+    /// the partial PATH.exr (default dusk-part-I-of-N or dusk-samples-A-B).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Render only part I of N (from 0) of every pixel's sample indices, into a partial EXR for
+    /// `dusk merge`.
+    #[arg(long, value_name = "I/N", value_parser = parse_part, conflicts_with_all = ["samples_from", "samples_to"])]
+    pub part: Option<(u32, u32)>,
+    /// Render only the samples from index A (default 0) into a partial EXR.
+    #[arg(long, value_name = "A")]
+    pub samples_from: Option<u32>,
+    /// Render only the samples before index B (default: the spp) into a partial EXR.
+    #[arg(long, value_name = "B")]
+    pub samples_to: Option<u32>,
+}
+
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// The partial EXRs (`render --part`), in any order.
+    #[arg(required = true, value_name = "PARTS")]
+    pub parts: Vec<PathBuf>,
     /// Output path without extension: writes PATH.exr and PATH.png.
-    #[arg(long, default_value = "dusk")]
+    #[arg(long)]
     pub out: PathBuf,
+    /// Merge what is there when parts are missing (a warning, and the spp actually merged).
+    #[arg(long)]
+    pub allow_partial: bool,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
 }
 
 #[derive(Args, Debug)]

@@ -4,9 +4,14 @@
 mod cli;
 
 use clap::Parser;
-use cli::{Cli, Command, CompareArgs, ConvergeArgs, ProbeArgs, RenderArgs, SceneArgs, StudyArgs, TonemapArgs};
+use cli::{
+    Cli, Command, CompareArgs, ConvergeArgs, MergeArgs, ProbeArgs, RenderArgs, SceneArgs, StudyArgs, TonemapArgs,
+};
+use dusk::film::Film;
 use dusk::film::png_io::check_writable;
-use dusk::render::{multiply_scattered_share, output_paths, render, tile_count, write_images};
+use dusk::film::sums::decomposition;
+use dusk::render::parts::{describe_ranges, part_range, render_part, write_part};
+use dusk::render::{multiply_scattered_share, output_paths, progress_len, render, write_images};
 use dusk::scene::Scene;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::process::ExitCode;
@@ -20,6 +25,7 @@ fn main() -> ExitCode {
         Command::Converge(a) => run_converge(a),
         Command::Compare(a) => run_compare(a),
         Command::Tonemap(a) => run_tonemap(a),
+        Command::Merge(a) => run_merge(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -53,22 +59,42 @@ fn run_render(a: RenderArgs) -> Result<(), dusk::CliError> {
         overrides.push(format!("camera.height={h}"));
     }
     let scene = Scene::load(a.scene.scene.as_deref(), &overrides).map_err(|e| dusk::CliError::input(e.0))?;
-    let (exr, png) = output_paths(&a.out);
+    let spp = scene.render.spp;
+
+    // A part: which samples, checked before any work.
+    let range = match (a.part, a.samples_from, a.samples_to) {
+        (Some((i, n)), _, _) => Some(part_range(spp, i, n).map_err(dusk::CliError::input)?),
+        (None, None, None) => None,
+        (None, from, to) => {
+            let (from, to) = (from.unwrap_or(0), to.unwrap_or(spp));
+            if to > spp {
+                return Err(dusk::CliError::input(format!(
+                    "--samples-to {to}: must not exceed the render's spp, {spp} (render.spp, --spp)"
+                )));
+            }
+            if from >= to {
+                return Err(dusk::CliError::input(format!(
+                    "--samples-from {from} --samples-to {to}: the range is empty (allowed: 0 ≤ A < B ≤ {spp})"
+                )));
+            }
+            Some((from, to))
+        }
+    };
+    if let Some((first, end)) = range {
+        return run_render_part(&scene, a.out, a.part, (first, end));
+    }
+    let out = a.out.unwrap_or_else(|| "dusk".into());
+    let (exr, png) = output_paths(&out);
     check_writable(&exr).map_err(dusk::CliError::input)?;
     check_writable(&png).map_err(dusk::CliError::input)?;
 
     let (w, h) = scene.camera.resolution();
-    let bar = ProgressBar::new(tile_count(w, h));
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} tiles, {elapsed} elapsed, {eta} left")
-            .expect("valid template"),
-    );
+    let bar = progress_bar(w, h);
     let start = Instant::now();
     let film = render(&scene, Some(&bar));
     let seconds = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    write_images(&scene, &film, &a.out, seconds).map_err(dusk::CliError::failure)?;
-    let spp = scene.render.spp;
+    write_images(&scene, &film, &out, seconds).map_err(dusk::CliError::failure)?;
     let samples = scene.camera.pixel_count() as f64 * spp as f64;
     println!(
         "rendered {} ({w}x{h}, {spp} spp, {}) in {seconds:.2} s: {:.3} M samples/s; wrote {} and {}",
@@ -85,6 +111,86 @@ fn run_render(a: RenderArgs) -> Result<(), dusk::CliError> {
             100.0 * share
         );
     }
+    Ok(())
+}
+
+/// The render's progress bar (rows).
+fn progress_bar(w: u32, h: u32) -> ProgressBar {
+    let bar = ProgressBar::new(progress_len(w, h));
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} rows, {elapsed} elapsed, {eta} left")
+            .expect("valid template"),
+    );
+    bar
+}
+
+/// `dusk render --part I/N` (or a sample range): the samples `[first, end)` into a partial EXR.
+fn run_render_part(
+    scene: &Scene,
+    out: Option<std::path::PathBuf>,
+    part: Option<(u32, u32)>,
+    (first, end): (u32, u32),
+) -> Result<(), dusk::CliError> {
+    let out = out.unwrap_or_else(|| match part {
+        Some((i, n)) => format!("dusk-part-{i}-of-{n}").into(),
+        None => format!("dusk-samples-{first}-{end}").into(),
+    });
+    let (exr, _) = output_paths(&out);
+    check_writable(&exr).map_err(dusk::CliError::input)?;
+    let (w, h) = scene.camera.resolution();
+    let nodes = decomposition(first as u64, end as u64).len() as u64;
+    let per_pixel = Film::bytes_per_pixel_with_nodes(scene.integrator.has_layers(), nodes);
+    if (w as u64 * h as u64).saturating_mul(per_pixel) > dusk::film::FILM_MEMORY_BUDGET {
+        return Err(dusk::CliError::input(format!(
+            "samples {first}..{end} of a {w}x{h} image: the part's sums ({nodes} tree nodes) would exceed the \
+             {} GiB film budget; choose part boundaries at multiples of a larger power of two",
+            dusk::film::FILM_MEMORY_BUDGET >> 30
+        )));
+    }
+    let bar = progress_bar(w, h);
+    let start = Instant::now();
+    let film = render_part(scene, first, end, Some(&bar));
+    let seconds = start.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    write_part(scene, &film, &exr, (first, end), part, seconds).map_err(dusk::CliError::failure)?;
+    let label = part.map_or(String::new(), |(i, n)| format!(", part {i}/{n}"));
+    println!(
+        "rendered {} ({w}x{h}, samples {first}..{end} of {} spp{label}) in {seconds:.2} s; wrote the partial {} \
+         (dusk merge joins the parts)",
+        scene.source,
+        scene.render.spp,
+        exr.display()
+    );
+    Ok(())
+}
+
+/// `dusk merge PARTS… --out PATH`.
+fn run_merge(a: MergeArgs) -> Result<(), dusk::CliError> {
+    if let Some(t) = a.threads {
+        dusk::set_threads(t)?;
+    }
+    let r = dusk::render::parts::merge(&a.parts, &a.out, a.allow_partial)?;
+    if !r.missing.is_empty() {
+        eprintln!(
+            "warning: --allow-partial: {} of the render's {} spp are missing ({}); merged {} spp",
+            r.render_spp - r.spp,
+            r.render_spp,
+            describe_ranges(&r.missing),
+            r.spp
+        );
+    }
+    println!(
+        "merged {} parts ({}x{}, {} of {} spp, {:.2} s of rendering) in {:.2} s; wrote {} and {}",
+        r.parts,
+        r.width,
+        r.height,
+        r.spp,
+        r.render_spp,
+        r.render_seconds,
+        r.merge_seconds,
+        r.exr.display(),
+        r.png.display()
+    );
     Ok(())
 }
 

@@ -1,5 +1,7 @@
-//! The film: accumulates spectral samples per pixel as linear sRGB (via CIE 1931 XYZ), with a
-//! running mean and variance (Welford), and writes OpenEXR and tone-mapped PNG images.
+//! The film: accumulates spectral samples per pixel as linear sRGB (via CIE 1931 XYZ), as exact
+//! mergeable sums of the value and its square ([`sums`]: pairwise over one fixed tree of sample
+//! indices, so a render split by samples and merged is bit-identical to one done in one go),
+//! and writes OpenEXR (final and partial) and tone-mapped PNG images.
 //!
 //! A spectral sample with radiances `L_j` at wavelengths `λ_j` drawn with pdfs `p_j` becomes
 //! `XYZ = (1/N) Σ_j L_j (x̄, ȳ, z̄)(λ_j) / p_j / ∫ȳ` — normalised so that a spectrally flat
@@ -7,24 +9,43 @@
 //! A monochromatic render stores the radiance itself in all three channels.
 
 pub mod exr_io;
+pub mod partial;
 pub mod png_io;
+pub mod sums;
 pub mod tonemap;
 
 use crate::spectral::color::xyz_to_linear_srgb;
 use crate::spectral::table::{cie_xyz, cie_y_integral};
 use crate::spectral::{N_LAMBDA, SampledSpectrum, SampledWavelengths};
+use sums::{SampleSums, VALUES_LAYERED, VALUES_TOTAL};
 
-/// Running statistics of one pixel (linear sRGB).
+/// Statistics of one pixel (linear sRGB): count, mean and sum of squared deviations. A film's
+/// are resolved from its exact sums ([`PixelStats::from_sums`]); [`PixelStats::add`] (Welford)
+/// serves code that accumulates outside a film.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PixelStats {
     pub n: u32,
     pub mean: [f64; 3],
-    /// Sum of squared deviations (Welford's M2).
+    /// Sum of squared deviations from the mean.
     pub m2: [f64; 3],
 }
 
 impl PixelStats {
-    /// Adds one sample.
+    /// From `n` samples' sums of the value and of its square: mean `Σx/n`, squared deviations
+    /// `Σx² − Σx·mean` (clamped at 0 against rounding). Zero for `n = 0`.
+    pub fn from_sums(n: u32, sum: [f64; 3], sum_sq: [f64; 3]) -> Self {
+        if n == 0 {
+            return PixelStats::default();
+        }
+        let mean = sum.map(|s| s / n as f64);
+        PixelStats {
+            n,
+            mean,
+            m2: std::array::from_fn(|c| (sum_sq[c] - sum[c] * mean[c]).max(0.0)),
+        }
+    }
+
+    /// Adds one sample (Welford's running update).
     #[inline]
     pub fn add(&mut self, rgb: [f64; 3]) {
         self.n += 1;
@@ -78,6 +99,10 @@ pub const LAYER_NAMES: [&str; 3] = ["direct", "single", "multiple"];
 /// wavelengths (the visible spectrum by hero-wavelength sampling, or one wavelength) and turns
 /// spectral estimates into linear sRGB; with layers it accumulates the directly seen light,
 /// single and multiple scattering separately (none derived by subtraction).
+///
+/// `sums` holds the samples themselves (exact, mergeable); `pixels` and `layers` are resolved
+/// from them by [`Film::resolve`] after every render pass or merge, and are what images are
+/// written from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {
     pub width: u32,
@@ -88,6 +113,8 @@ pub struct Film {
     pub pixels: Vec<PixelStats>,
     /// Statistics of each layer of [`LAYER_NAMES`], if kept.
     pub layers: Option<Vec<[PixelStats; 3]>>,
+    /// The per-pixel sums of every sample value and its square, total then layers.
+    pub sums: SampleSums,
 }
 
 impl Film {
@@ -99,15 +126,57 @@ impl Film {
             wavelength_nm: None,
             pixels: vec![PixelStats::default(); width as usize * height as usize],
             layers: None,
+            sums: SampleSums::new(VALUES_TOTAL),
         }
     }
 
-    /// Bytes a film and its output images take per pixel: the running statistics of the total
-    /// and, if `layered`, of the three layers; the EXR's float channels and the PNG's bytes.
-    pub fn bytes_per_pixel(layered: bool) -> u64 {
+    /// Bytes a film of `spp` samples per pixel and its output images take per pixel: the sums
+    /// of a render of `[0, spp)` (one node per binary digit of `spp`, see [`sums`]), the
+    /// resolved statistics of the total and, if `layered`, of the three layers; the EXR's float
+    /// channels and the PNG's bytes.
+    pub fn bytes_per_pixel(layered: bool, spp: u32) -> u64 {
+        Self::bytes_per_pixel_with_nodes(layered, spp.count_ones().max(1) as u64)
+    }
+
+    /// [`Film::bytes_per_pixel`] for sums of `nodes` tree nodes (a partial render's range).
+    pub fn bytes_per_pixel_with_nodes(layered: bool, nodes: u64) -> u64 {
         let stats = std::mem::size_of::<PixelStats>() as u64 * if layered { 4 } else { 1 };
+        let k = if layered { VALUES_LAYERED } else { VALUES_TOTAL } as u64;
         let channels = if layered { 16 } else { 7 };
-        stats + 4 * channels + 3
+        nodes * k * 8 + stats + 4 * channels + 3
+    }
+
+    /// Values per sample in [`Film::sums`]: [`VALUES_TOTAL`], or [`VALUES_LAYERED`] with layers.
+    pub fn values_per_sample(&self) -> usize {
+        if self.layers.is_some() {
+            VALUES_LAYERED
+        } else {
+            VALUES_TOTAL
+        }
+    }
+
+    /// Recomputes `pixels` (and `layers`) from `sums`: each pixel's left fold of its nodes
+    /// (see [`sums`]), then mean and squared deviations.
+    pub fn resolve(&mut self) {
+        use rayon::prelude::*;
+        let k = self.sums.k;
+        assert_eq!(k, self.values_per_sample(), "film sums and layers disagree");
+        let n = u32::try_from(self.sums.samples()).expect("at most 2^32 − 1 samples per pixel");
+        let sums = &self.sums;
+        let stats =
+            |v: &[f64], o: usize| PixelStats::from_sums(n, [v[o], v[o + 1], v[o + 2]], [v[o + 3], v[o + 4], v[o + 5]]);
+        self.pixels.par_iter_mut().enumerate().for_each(|(i, p)| {
+            let mut t = [0.0; VALUES_LAYERED];
+            sums::fold(sums.pixel(i), k, &mut t);
+            *p = stats(&t, 0);
+        });
+        if let Some(layers) = self.layers.as_mut() {
+            layers.par_iter_mut().enumerate().for_each(|(i, l)| {
+                let mut t = [0.0; VALUES_LAYERED];
+                sums::fold(sums.pixel(i), k, &mut t);
+                *l = [stats(&t, 6), stats(&t, 12), stats(&t, 18)];
+            });
+        }
     }
 
     /// This film at one wavelength (`Some`) or over the visible spectrum (`None`).
@@ -119,6 +188,7 @@ impl Film {
     /// This film, keeping the direct, single and multiple layers if `layered`.
     pub fn with_layers(mut self, layered: bool) -> Self {
         self.layers = layered.then(|| vec![[PixelStats::default(); 3]; self.pixels.len()]);
+        self.sums = SampleSums::new(self.values_per_sample());
         self
     }
 

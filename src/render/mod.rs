@@ -1,11 +1,15 @@
-//! The render loop: tiles of 16×16 pixels on rayon, each pixel's samples drawn from streams
-//! seeded by `(pixel index, sample index, seed)`, so the image is bit-identical for any
-//! thread count. The film picks each path's wavelengths and files its radiance by layer; the
-//! scene's integrator computes it.
+//! The render loop: rows of pixels on rayon, each pixel's samples drawn from streams seeded by
+//! `(pixel index, sample index, seed)` and summed pairwise over one fixed tree of sample
+//! indices ([`crate::film::sums`]), so the image is bit-identical for any thread count and for
+//! any split of the sample indices into parts rendered apart and merged. The film picks each
+//! path's wavelengths and files its radiance by layer; the scene's integrator computes it.
+
+pub mod parts;
 
 use crate::film::exr_io::write_exr;
+use crate::film::sums::{SumStack, VALUES_LAYERED, decomposition, push_node};
 use crate::film::tonemap::write_tonemapped_png;
-use crate::film::{Film, PixelStats, sample_to_rgb};
+use crate::film::{Film, sample_to_rgb};
 use crate::integrator::PathSpectra;
 use crate::sampling::Stream;
 use crate::scene::Scene;
@@ -13,35 +17,44 @@ use indicatif::ProgressBar;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
-const TILE: u32 = 16;
-
-/// One pixel's statistics: the total and, for a layered film, each layer.
-type PixelAccum = (PixelStats, [PixelStats; 3]);
-
-/// Adds samples `first..end` (per pixel) of the scene to `film`. Calling it for consecutive
-/// ranges gives the same image as one call for the whole range.
+/// Adds samples `first..end` (per pixel) of the scene to `film`, which must be empty or end at
+/// `first`. Calling it for consecutive ranges gives the same image as one call for the whole
+/// range; a film started at `first > 0` holds a part of a render, for [`crate::film::partial`].
+/// The progress bar counts rows.
 pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, progress: Option<&ProgressBar>) {
     let camera = &scene.camera;
     let (w, h) = camera.resolution();
     assert_eq!((w, h), (film.width, film.height), "film and camera sizes differ");
+    assert!(first <= end, "samples {first}..{end}");
+    assert!(
+        film.sums.end().is_none_or(|e| e == first as u64),
+        "render_samples continues a film where it ended"
+    );
     let seed = scene.render.seed;
     let layered = film.layers.is_some();
-    let tiles_x = w.div_ceil(TILE);
-    let tiles: Vec<u64> = (0..tiles_x as u64 * h.div_ceil(TILE) as u64).collect();
+    let k = film.values_per_sample();
+
+    // The decomposition after this pass, shared by every pixel.
+    let old_nodes = film.sums.nodes.clone();
+    let mut nodes = old_nodes.clone();
+    for n in decomposition(first as u64, end as u64) {
+        push_node(&mut nodes, n);
+    }
+    let stride = nodes.len() * k;
+    let mut values = vec![0.0; w as usize * h as usize * stride];
+
+    // Each row: every pixel continues its decomposition one sample at a time.
     let film_ref = &*film;
-    let results: Vec<(u64, Vec<PixelAccum>)> = tiles
-        .par_iter()
-        .map(|&tile| {
-            let (tx, ty) = tile_origin(tile, tiles_x);
-            let mut out = Vec::with_capacity((TILE * TILE) as usize);
-            for y in ty..(ty + TILE).min(h) {
-                for x in tx..(tx + TILE).min(w) {
+    values
+        .par_chunks_mut((w as usize * stride).max(1))
+        .enumerate()
+        .for_each_init(
+            || SumStack::new(k),
+            |stack, (y, row)| {
+                let y = y as u32;
+                for x in 0..w {
                     let index = y as usize * w as usize + x as usize;
-                    let mut stats = film_ref.pixels[index];
-                    let mut layers = film_ref
-                        .layers
-                        .as_ref()
-                        .map_or([PixelStats::default(); 3], |l| l[index]);
+                    stack.load(&old_nodes, film_ref.sums.pixel(index));
                     for s in first..end {
                         let mut st = Stream::new(index as u64, s as u64, seed);
                         let u_film = st.uniform2();
@@ -50,54 +63,46 @@ pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, prog
                             let ps = PathSpectra::new(&scene.world, wl);
                             scene.integrator.radiance(&scene.world, &ray, &ps, &mut st)
                         });
+                        let mut v = [0.0; VALUES_LAYERED];
                         let rgb = l.map_or([0.0; 3], |l| sample_to_rgb(&wl, l.total));
                         debug_assert!(rgb.iter().all(|v| v.is_finite()), "non-finite pixel sample {rgb:?}");
-                        stats.add(rgb);
+                        put_value(&mut v, 0, rgb);
                         if layered {
                             let parts = l.map_or([[0.0; 3]; 3], |l| {
                                 [l.layers.direct, l.layers.single, l.layers.multiple].map(|v| sample_to_rgb(&wl, v))
                             });
-                            for (acc, v) in layers.iter_mut().zip(parts) {
-                                acc.add(v);
+                            for (j, part) in parts.into_iter().enumerate() {
+                                put_value(&mut v, 1 + j, part);
                             }
                         }
+                        stack.push(crate::film::sums::Node::leaf(s as u64), &v[..k]);
                     }
-                    out.push((stats, layers));
+                    debug_assert_eq!(stack.nodes, nodes);
+                    row[x as usize * stride..(x as usize + 1) * stride].copy_from_slice(&stack.values);
                 }
-            }
-            if let Some(p) = progress {
-                p.inc(1);
-            }
-            (tile, out)
-        })
-        .collect();
-    for (tile, stats) in results {
-        let (tx, ty) = tile_origin(tile, tiles_x);
-        let mut i = 0;
-        for y in ty..(ty + TILE).min(h) {
-            for x in tx..(tx + TILE).min(w) {
-                let index = y as usize * w as usize + x as usize;
-                film.pixels[index] = stats[i].0;
-                if let Some(l) = film.layers.as_mut() {
-                    l[index] = stats[i].1;
+                if let Some(p) = progress {
+                    p.inc(1);
                 }
-                i += 1;
-            }
-        }
+            },
+        );
+    film.sums.nodes = nodes;
+    film.sums.values = values;
+    film.resolve();
+}
+
+/// Writes one sample's value and its square into slot `slot` (0: total, 1–3: layers) of `v`.
+#[inline]
+fn put_value(v: &mut [f64; VALUES_LAYERED], slot: usize, rgb: [f64; 3]) {
+    let o = 6 * slot;
+    v[o..o + 3].copy_from_slice(&rgb);
+    for c in 0..3 {
+        v[o + 3 + c] = rgb[c] * rgb[c];
     }
 }
 
-/// The top-left pixel of a tile.
-fn tile_origin(tile: u64, tiles_x: u32) -> (u32, u32) {
-    (
-        (tile % tiles_x as u64) as u32 * TILE,
-        (tile / tiles_x as u64) as u32 * TILE,
-    )
-}
-
-/// Number of tiles of an image (for progress bars).
-pub fn tile_count(width: u32, height: u32) -> u64 {
-    width.div_ceil(TILE) as u64 * height.div_ceil(TILE) as u64
+/// Units of progress of a render (rows), for progress bars.
+pub fn progress_len(_width: u32, height: u32) -> u64 {
+    height as u64
 }
 
 /// Renders the scene at its `render.spp`.
@@ -121,14 +126,14 @@ pub fn output_paths(out: &Path) -> (PathBuf, PathBuf) {
     )
 }
 
-/// Writes the EXR (with metadata) and the tone-mapped PNG of a rendered film.
-pub fn write_images(scene: &Scene, film: &Film, out: &Path, seconds: f64) -> Result<(PathBuf, PathBuf), String> {
-    let (exr, png) = output_paths(out);
+/// The metadata of a render's EXR (`dusk.<key>`): scene, its TOML, sampler, integrator,
+/// maximal depth, spp, seed, seconds and units.
+pub fn image_metadata(scene: &Scene, seconds: f64) -> Vec<(&'static str, String)> {
     let max_depth = match scene.integrator {
         crate::integrator::Integrator::Multiple(m) => m.max_depth.to_string(),
         crate::integrator::Integrator::Single(_) => "1".to_string(),
     };
-    let meta = [
+    vec![
         ("scene", scene.source.clone()),
         ("scene_toml", scene.to_toml()),
         ("sampler", scene.integrator.sampler().name().to_string()),
@@ -141,9 +146,24 @@ pub fn write_images(scene: &Scene, film: &Film, out: &Path, seconds: f64) -> Res
             "units",
             "linear Rec.709 (sRGB) primaries from CIE XYZ; Y = radiance for a flat spectrum".to_string(),
         ),
-    ];
-    write_exr(film, &exr, &meta)?;
-    write_tonemapped_png(&png, film.width, film.height, &film.rgb(), scene.render.exposure_ev)?;
+    ]
+}
+
+/// Writes the EXR (with metadata) and the tone-mapped PNG of a rendered film.
+pub fn write_images(scene: &Scene, film: &Film, out: &Path, seconds: f64) -> Result<(PathBuf, PathBuf), String> {
+    write_images_with(film, out, &image_metadata(scene, seconds), scene.render.exposure_ev)
+}
+
+/// Writes `PATH.exr` with `metadata` and `PATH.png` at `exposure_ev` for `--out PATH`.
+pub fn write_images_with(
+    film: &Film,
+    out: &Path,
+    metadata: &[(&str, String)],
+    exposure_ev: f64,
+) -> Result<(PathBuf, PathBuf), String> {
+    let (exr, png) = output_paths(out);
+    write_exr(film, &exr, metadata)?;
+    write_tonemapped_png(&png, film.width, film.height, &film.rgb(), exposure_ev)?;
     Ok((exr, png))
 }
 

@@ -173,7 +173,7 @@ impl Scene {
         };
         // The film must fit in memory (and its pixel count in the index types).
         let pixels = c.width as u64 * c.height as u64;
-        let per_pixel = Film::bytes_per_pixel(integrator.has_layers());
+        let per_pixel = Film::bytes_per_pixel(integrator.has_layers(), rs.spp);
         if pixels.saturating_mul(per_pixel) > FILM_MEMORY_BUDGET {
             return Err(err(format!(
                 "camera.width × camera.height = {} × {} = {pixels} pixels: the film would need {:.1} GiB, \
