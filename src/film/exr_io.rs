@@ -112,3 +112,20 @@ pub fn read_exr_metadata(path: &Path) -> std::result::Result<Vec<(String, String
     out.sort();
     Ok(out)
 }
+
+/// Reads every float channel of the first layer of an EXR file, `(name, values)` sorted by name.
+pub fn read_exr_all_channels(path: &Path) -> std::result::Result<Vec<(String, Vec<f32>)>, String> {
+    let image = read_all_flat_layers_from_file(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let layer = image
+        .layer_data
+        .first()
+        .ok_or_else(|| format!("{}: no image layer", path.display()))?;
+    let mut out: Vec<(String, Vec<f32>)> = layer
+        .channel_data
+        .list
+        .iter()
+        .map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect()))
+        .collect();
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    Ok(out)
+}

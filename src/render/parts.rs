@@ -171,7 +171,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         for (what, mine, theirs) in checks {
             if mine != theirs {
                 return Err(CliError::input(format!(
-                    "{}: {what} {mine} differs from {}'s {theirs} (the parts of one render share the scene, seed, \
+                    "{}: {what} {mine} differs from {}'s {what} {theirs} (the parts of one render share the scene, seed, \
                      image size, spp and dusk version)",
                     name(i),
                     name(0)
