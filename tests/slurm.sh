@@ -20,7 +20,7 @@ state=""
 pids=()
 show_logs() {
   [ -n "$state" ] || return 0
-  for f in "$state"/munged.log "$state"/slurmctld.log "$state"/slurmd.log "$state"/work/*.out; do
+  for f in "$state"/*.out "$state"/*.log "$state"/work/*.out; do
     [ -f "$f" ] || continue
     echo "---- $f (last lines)" >&2
     tail -n 20 "$f" >&2
@@ -79,7 +79,8 @@ done
 dd if=/dev/urandom of="$state/munge.key" bs=1024 count=1 status=none
 chmod 400 "$state/munge.key"
 munged -F --force --key-file="$state/munge.key" --socket="$state/munge.socket" \
-  --pid-file="$state/munged.pid" --log-file="$state/munged.log" --seed-file="$state/munged.seed" &
+  --pid-file="$state/munged.pid" --log-file="$state/munged.log" --seed-file="$state/munged.seed" \
+  >"$state/munged.out" 2>&1 &
 pids+=($!)
 for _ in $(seq 50); do
   [ -S "$state/munge.socket" ] && break
@@ -88,9 +89,9 @@ done
 [ -S "$state/munge.socket" ] || fail "munged did not start (no socket $state/munge.socket)"
 kill -0 "${pids[0]}" 2>/dev/null || fail "munged exited"
 
-slurmctld -D -f "$SLURM_CONF" &
+slurmctld -D -f "$SLURM_CONF" >"$state/slurmctld.out" 2>&1 &
 pids+=($!)
-slurmd -D -f "$SLURM_CONF" -N "$host" &
+slurmd -D -f "$SLURM_CONF" -N "$host" >"$state/slurmd.out" 2>&1 &
 pids+=($!)
 ready=""
 for _ in $(seq 60); do
