@@ -85,7 +85,10 @@ fn parts_merge_to_the_single_render_bit_for_bit() {
     for extra in [&[][..], &["render.integrator=multiple", "render.max_depth=4"][..]] {
         let s = scene(extra);
         let whole = render(&s, None);
-        assert!(whole.pixels.iter().any(|p| p.mean[1] > 0.0 && p.m2[1] > 0.0), "{extra:?}: a flat image");
+        assert!(
+            whole.pixels.iter().any(|p| p.mean[1] > 0.0 && p.m2[1] > 0.0),
+            "{extra:?}: a flat image"
+        );
         assert_eq!(whole.layers.is_some(), !extra.is_empty());
         let mut naive_differs = false;
         // Four equal parts, uneven ones, and one sample on its own.
@@ -93,7 +96,10 @@ fn parts_merge_to_the_single_render_bit_for_bit() {
             let (merged, parts) = merged_from_parts(&s, bounds, dir.path());
             assert_eq!(film_bits(&merged), film_bits(&whole), "{extra:?}: split {bounds:?}");
             let naive = naive_means(&parts, merged.pixels.len(), 64.0);
-            naive_differs |= naive.iter().zip(&whole.pixels).any(|(a, p)| a.to_bits() != p.mean[0].to_bits());
+            naive_differs |= naive
+                .iter()
+                .zip(&whole.pixels)
+                .any(|(a, p)| a.to_bits() != p.mean[0].to_bits());
         }
         // Power: merging per-part totals would not give these bits.
         assert!(naive_differs, "{extra:?}: no split shows a regrouped sum");
@@ -141,7 +147,10 @@ fn assert_same_images(a: &Path, b: &Path) {
 fn merged_parts_write_the_same_exr_and_png_as_one_render() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    for (tag, extra) in [("ss", &[][..]), ("ms", &["--integrator", "multiple", "--max-depth", "4"][..])] {
+    for (tag, extra) in [
+        ("ss", &[][..]),
+        ("ms", &["--integrator", "multiple", "--max-depth", "4"][..]),
+    ] {
         let mut args = vec!["--spp", "64"];
         args.extend_from_slice(extra);
         let single = d.join(format!("{tag}-single"));
@@ -209,7 +218,11 @@ fn mismatched_or_overlapping_parts_are_refused() {
     {
         let s = Scene::load(
             Some(Path::new("scenes/fig5.toml")),
-            &["camera.width=24".into(), "camera.height=12".into(), "render.spp=16".into()],
+            &[
+                "camera.width=24".into(),
+                "camera.height=12".into(),
+                "render.spp=16".into(),
+            ],
         )
         .unwrap();
         let film = render_part(&s, 8, 16, None);
@@ -238,7 +251,11 @@ fn mismatched_or_overlapping_parts_are_refused() {
         let o = merge(&[p0.clone(), bad.clone()], &out, &[]);
         let e = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{}: {e}", bad.display());
-        assert!(e.contains(&bad.display().to_string()), "{e} does not name {}", bad.display());
+        assert!(
+            e.contains(&bad.display().to_string()),
+            "{e} does not name {}",
+            bad.display()
+        );
         for w in wants {
             assert!(e.contains(w), "{e:?} lacks {w:?}");
         }
@@ -247,7 +264,11 @@ fn mismatched_or_overlapping_parts_are_refused() {
     // A final image is not a part; a part given twice overlaps itself.
     let o = merge(&[p0.clone(), d.join("ok.exr")], &d.join("final"), &[]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("ok.exr") && stderr(&o).contains("not a partial render"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("ok.exr") && stderr(&o).contains("not a partial render"),
+        "{}",
+        stderr(&o)
+    );
     let o = merge(&[p0.clone(), p0.clone(), p1], &d.join("final"), &[]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("overlap"), "{}", stderr(&o));
@@ -278,12 +299,19 @@ fn missing_parts_are_named_or_merged_with_allow_partial() {
     let o = merge(&without_2, &out, &[]);
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{e}");
-    assert!(e.contains("part 2/4") && e.contains("samples 32..48") && e.contains("--allow-partial"), "{e}");
+    assert!(
+        e.contains("part 2/4") && e.contains("samples 32..48") && e.contains("--allow-partial"),
+        "{e}"
+    );
     assert!(!out.with_extension("exr").exists());
 
     let o = merge(&without_2, &out, &["--allow-partial"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("warning") && stderr(&o).contains("merged 48 spp"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning") && stderr(&o).contains("merged 48 spp"),
+        "{}",
+        stderr(&o)
+    );
     let ch = read_exr_all_channels(&out.with_extension("exr")).unwrap();
     let spp = &ch.iter().find(|(n, _)| n == "spp").unwrap().1;
     assert!(spp.iter().all(|&v| v == 48.0));
@@ -310,7 +338,10 @@ fn bad_part_flags_are_refused_before_rendering() {
         (&["--part", "two"], &["--part", "I/N"]),
         (&["--part", "0/20"], &["16 spp", "at most 16"]),
         (&["--samples-to", "17"], &["--samples-to 17", "16"]),
-        (&["--samples-from", "9", "--samples-to", "9"], &["empty", "0 ≤ A < B ≤ 16"]),
+        (
+            &["--samples-from", "9", "--samples-to", "9"],
+            &["empty", "0 ≤ A < B ≤ 16"],
+        ),
     ];
     for (args, wants) in cases {
         let mut a = vec!["render", "scenes/fig5.toml", "--spp", "16", "--out", o_s];
@@ -321,6 +352,10 @@ fn bad_part_flags_are_refused_before_rendering() {
         for w in wants {
             assert!(e.contains(w), "{args:?}: {e:?} lacks {w:?}");
         }
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "{args:?} wrote files");
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            0,
+            "{args:?} wrote files"
+        );
     }
 }

@@ -47,7 +47,7 @@ impl Node {
     /// power of two and `first` a multiple of it).
     pub fn covering(first: u64, end: u64) -> Option<Node> {
         let len = end.checked_sub(first)?;
-        (len.is_power_of_two() && first % len == 0).then(|| Node {
+        (len.is_power_of_two() && first.is_multiple_of(len)).then(|| Node {
             level: len.trailing_zeros(),
             index: first / len,
         })
