@@ -8,7 +8,7 @@
 #
 # Arguments: SCENE OUTDIR [more `dusk render` flags]. The array must be 0-(N-1); N comes from
 # $SLURM_ARRAY_TASK_COUNT. $DUSK names the binary (default: dusk on the PATH). OUTDIR must be
-# on a file system every node sees.
+# on a file system every node sees. Threads follow --cpus-per-task (do not pass --threads).
 #SBATCH --job-name=dusk-render
 #SBATCH --array=0-3
 #SBATCH --cpus-per-task=1
