@@ -9,6 +9,16 @@
 //!   intervals A ∪ B left after cutting out the shadow cylinder about the sampled star
 //!   direction, pdf `σ_t T(l1, t) / (m_A + m_B)` with `m_J = T(l1, j0)·O(J)`; this is the
 //!   NDS density scaled by `O(I)/(m_A + m_B)` (§3.3).
+//! * `shadow-aware-product`: shadow-aware, times a piecewise-constant estimate of the
+//!   transmittance towards the star (after Villeneuve et al. 2021, "Practical product sampling
+//!   for single scattering in media"): each lit interval is cut into [`PRODUCT_BINS`] pieces of
+//!   equal opacity (at the lanes' mean extinction, so the pieces do not depend on which lane is
+//!   the hero), each piece weighted by `T★` at its middle (floored at [`PRODUCT_FLOOR`] of the
+//!   largest), and the pdf is `w_j σ_t T(l1, t) / Σ_j w_j m_j`; an
+//!   interval whose ends see the star's optical depth differ by less than `ln`[`PRODUCT_SPREAD`]
+//!   stays whole (weight 1), so the extra Chapman evaluations go where they pay. Near the
+//!   terminator `T★` rises by orders of magnitude inside one lit interval; the plain sampler puts
+//!   most collisions where it is still tiny.
 //!
 //! All three are "mass per interval, then uniform in opacity within the interval": each
 //! prepared sampler holds its intervals, the optical depth before and across each, and the
@@ -31,13 +41,36 @@ pub enum DistanceSamplerKind {
     FreeFlight,
     Nds,
     ShadowAware,
+    ShadowAwareProduct,
 }
 
 crate::named_enum!(DistanceSamplerKind, "sampler", [
     FreeFlight => "free-flight",
     Nds => "nds",
     ShadowAware => "shadow-aware",
+    ShadowAwareProduct => "shadow-aware-product",
 ]);
+
+impl DistanceSamplerKind {
+    /// Whether the technique cuts the shadow out of the ray (and so samples only lit parts).
+    #[inline]
+    pub fn cuts_shadow(self) -> bool {
+        matches!(
+            self,
+            DistanceSamplerKind::ShadowAware | DistanceSamplerKind::ShadowAwareProduct
+        )
+    }
+}
+
+/// Pieces per lit interval of `shadow-aware-product`.
+pub const PRODUCT_BINS: usize = 6;
+/// `shadow-aware-product` cuts a lit interval into pieces only where the transmittance towards
+/// the star differs by more than this factor between its ends.
+pub const PRODUCT_SPREAD: f64 = 3.0;
+/// The smallest weight of a `shadow-aware-product` piece, relative to the largest.
+pub const PRODUCT_FLOOR: f64 = 1e-3;
+/// Most pieces a prepared sampler holds (two lit intervals, each cut into bins).
+const MAX_PIECES: usize = 2 * PRODUCT_BINS;
 
 /// A sampled distance.
 #[derive(Clone, Copy, Debug)]
@@ -60,15 +93,20 @@ pub struct PreparedDistance {
     pub l2: f64,
     /// Lit (or, for the baselines, whole) intervals.
     pub lit: LitIntervals,
-    /// Optical depth from `l1` to the start of each interval.
-    tau_before: [SampledSpectrum; 2],
-    /// Optical depth across each interval.
-    tau_across: [SampledSpectrum; 2],
-    /// Constituent columns across each interval (reused by the inversion).
-    col_across: [Columns; 2],
-    /// Sampling mass of each interval, `T(l1, j0)·O(J)`.
-    mass: [SampledSpectrum; 2],
-    /// Normaliser of the pdf: 1 (free flight), `O(I)` (NDS) or `m_A + m_B` (shadow-aware).
+    /// The pieces sampled: the lit intervals, or (product) their bins, in increasing order.
+    pieces: usize,
+    piece: [(f64, f64); MAX_PIECES],
+    /// Optical depth from `l1` to the start of each piece.
+    tau_before: [SampledSpectrum; MAX_PIECES],
+    /// Optical depth across each piece.
+    tau_across: [SampledSpectrum; MAX_PIECES],
+    /// Constituent columns across each piece (reused by the inversion).
+    col_across: [Columns; MAX_PIECES],
+    /// Weight of each piece (1 but for the product sampler).
+    weight: [SampledSpectrum; MAX_PIECES],
+    /// Sampling mass of each piece, `w_j T(l1, j0)·O(J)`.
+    mass: [SampledSpectrum; MAX_PIECES],
+    /// Normaliser of the pdf: 1 (free flight), `O(I)` (NDS) or `Σ m_j` (shadow-aware).
     norm: SampledSpectrum,
 }
 
@@ -103,24 +141,29 @@ impl PreparedDistance {
         whole: Option<&Columns>,
     ) -> Self {
         let (l1, l2) = (iv.t0, iv.t1);
-        let lit = match kind {
-            DistanceSamplerKind::ShadowAware => lit_intervals(ray, l1, l2, star_dir, shadow_radius),
-            _ => LitIntervals {
+        let lit = if kind.cuts_shadow() {
+            lit_intervals(ray, l1, l2, star_dir, shadow_radius)
+        } else {
+            LitIntervals {
                 case: ShadowCase::Unshadowed,
                 count: 1,
                 intervals: [(l1, l2), (0.0, 0.0)],
-            },
+            }
         };
         let zero = SampledSpectrum::zero();
+        let one = SampledSpectrum::splat(1.0);
         let mut p = PreparedDistance {
             kind,
             l1,
             l2,
             lit,
-            tau_before: [zero; 2],
-            tau_across: [zero; 2],
-            col_across: [[0.0; MAX_CONSTITUENTS]; 2],
-            mass: [zero; 2],
+            pieces: 0,
+            piece: [(0.0, 0.0); MAX_PIECES],
+            tau_before: [zero; MAX_PIECES],
+            tau_across: [zero; MAX_PIECES],
+            col_across: [[0.0; MAX_CONSTITUENTS]; MAX_PIECES],
+            weight: [one; MAX_PIECES],
+            mass: [zero; MAX_PIECES],
             norm: zero,
         };
         // Walk l1 → A → (shadow) → B, accumulating optical depth.
@@ -135,19 +178,70 @@ impl PreparedDistance {
                 Some(c) if (a, b) == (l1, l2) => *c,
                 _ => atm.columns(ray, a, b),
             };
-            let across = Atmosphere::tau_from_columns(&col, k);
-            p.col_across[i] = col;
-            p.tau_before[i] = before;
-            p.tau_across[i] = across;
-            p.mass[i] = before.exp_neg() * across.map(opacity);
-            before += across;
+            // The product sampler cuts an interval only where the star's transmittance changes
+            // along it (by more than PRODUCT_SPREAD between the ends, lanes' mean), which keeps
+            // its cost near shadow-aware's elsewhere.
+            let cut = kind == DistanceSamplerKind::ShadowAwareProduct && {
+                let t_star = |t: f64| atm.optical_depth_to_space(&Ray::new(ray.at(t), star_dir), k).mean();
+                (t_star(a) - t_star(b)).abs() > PRODUCT_SPREAD.ln()
+            };
+            if cut {
+                for (pa, pb, pcol) in product_bins(atm, k, ray, a, b, &col) {
+                    let across = Atmosphere::tau_from_columns(&pcol, k);
+                    let j = p.pieces;
+                    p.piece[j] = (pa, pb);
+                    p.col_across[j] = pcol;
+                    p.tau_before[j] = before;
+                    p.tau_across[j] = across;
+                    before += across;
+                    p.pieces += 1;
+                }
+            } else {
+                let across = Atmosphere::tau_from_columns(&col, k);
+                let j = p.pieces;
+                p.piece[j] = (a, b);
+                p.col_across[j] = col;
+                p.tau_before[j] = before;
+                p.tau_across[j] = across;
+                before += across;
+                p.pieces += 1;
+            }
             pos = b;
         }
+        if kind == DistanceSamplerKind::ShadowAwareProduct && p.pieces > lit.count {
+            p.weigh_by_star_transmittance(atm, k, ray, star_dir);
+        }
+        for j in 0..p.pieces {
+            p.mass[j] = p.tau_before[j].exp_neg() * p.tau_across[j].map(opacity) * p.weight[j];
+        }
         p.norm = match kind {
-            DistanceSamplerKind::FreeFlight => SampledSpectrum::splat(1.0),
-            _ => p.mass[0] + p.mass[1],
+            DistanceSamplerKind::FreeFlight => one,
+            _ => p.mass[..p.pieces].iter().fold(zero, |acc, &m| acc + m),
         };
         p
+    }
+
+    /// The product sampler's piece weights: the transmittance towards the star at the middle
+    /// of each piece (in distance) per lane, floored at [`PRODUCT_FLOOR`] of the lane's largest
+    /// (all 1 where the star is dark everywhere).
+    fn weigh_by_star_transmittance(&mut self, atm: &Atmosphere, k: &Coefficients, ray: &Ray, star_dir: DVec3) {
+        let t_star = |t: f64| atm.optical_depth_to_space(&Ray::new(ray.at(t), star_dir), k).exp_neg();
+        let mut largest = SampledSpectrum::zero();
+        for j in 0..self.pieces {
+            let (a, b) = self.piece[j];
+            let w = t_star(0.5 * (a + b));
+            self.weight[j] = w;
+            largest = SampledSpectrum::from_fn(|l| largest[l].max(w[l]));
+        }
+        for j in 0..self.pieces {
+            self.weight[j] = SampledSpectrum::from_fn(|l| {
+                if largest[l] > 0.0 {
+                    self.weight[j][l].max(PRODUCT_FLOOR * largest[l])
+                } else {
+                    1.0
+                }
+            });
+        }
     }
 
     /// Whether nothing can be sampled (the ray is in shadow end to end).
@@ -161,7 +255,7 @@ impl PreparedDistance {
         // Choose the interval in proportion to its hero mass.
         let mut m = u * self.norm[0];
         let mut pick = None;
-        for i in 0..self.lit.count {
+        for i in 0..self.pieces {
             if m < self.mass[i][0] {
                 pick = Some(i);
                 break;
@@ -169,7 +263,7 @@ impl PreparedDistance {
             m -= self.mass[i][0];
         }
         let i = pick?;
-        let (a, b) = self.lit.intervals[i];
+        let (a, b) = self.piece[i];
         // Uniform in opacity inside the interval: τ' = −ln(1 − ξ' O(J)).
         let xi = (m / self.mass[i][0]).clamp(0.0, 1.0);
         let o = opacity(self.tau_across[i][0]);
@@ -183,9 +277,10 @@ impl PreparedDistance {
         let tau = self.tau_before[i] + Atmosphere::tau_from_columns(&col, k);
         let (r, _) = crate::math::ray::radius_mu(r0, mu0, t);
         let (_, sigma_t) = atm.sigma_at(r, k);
+        let w = self.weight[i];
         let pdf = SampledSpectrum::from_fn(|j| {
             if self.norm[j] > 0.0 {
-                sigma_t[j] * (-tau[j]).exp() / self.norm[j]
+                w[j] * sigma_t[j] * (-tau[j]).exp() / self.norm[j]
             } else {
                 0.0
             }
@@ -196,24 +291,61 @@ impl PreparedDistance {
 
     /// Density (m⁻¹) of distance `t` for each wavelength as hero; 0 outside the intervals.
     pub fn pdf(&self, atm: &Atmosphere, k: &Coefficients, ray: &Ray, t: f64) -> SampledSpectrum {
-        let inside = self.lit.intervals[..self.lit.count]
-            .iter()
-            .any(|&(a, b)| t >= a && t <= b);
-        if !inside {
+        let Some(i) = self.piece[..self.pieces].iter().position(|&(a, b)| t >= a && t <= b) else {
             return SampledSpectrum::zero();
-        }
+        };
+        let w = self.weight[i];
         let tau = atm.optical_depth(ray, self.l1, t, k);
         let (r0, mu0) = ray.origin_radius_mu();
         let (r, _) = crate::math::ray::radius_mu(r0, mu0, t);
         let (_, sigma_t) = atm.sigma_at(r, k);
         SampledSpectrum::from_fn(|j| {
             if self.norm[j] > 0.0 {
-                sigma_t[j] * (-tau[j]).exp() / self.norm[j]
+                w[j] * sigma_t[j] * (-tau[j]).exp() / self.norm[j]
             } else {
                 0.0
             }
         })
     }
+}
+
+/// Cuts `[a, b]` (columns `col`) into [`PRODUCT_BINS`] pieces of equal opacity at the lanes'
+/// mean extinction; fewer where the inversion cannot place an edge. Each piece with its columns.
+fn product_bins(
+    atm: &Atmosphere,
+    k: &Coefficients,
+    ray: &Ray,
+    a: f64,
+    b: f64,
+    col: &Columns,
+) -> impl Iterator<Item = (f64, f64, Columns)> {
+    let n = k.count;
+    let mean: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|c| if c < n { k.sigma_t[c].mean() } else { 0.0 });
+    let tau: f64 = (0..n).map(|c| mean[c] * col[c]).sum();
+    let o = opacity(tau);
+    let (r0, mu0) = ray.origin_radius_mu();
+    let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, a);
+    let mut edges = [(a, [0.0; MAX_CONSTITUENTS]); PRODUCT_BINS + 1];
+    let mut count = 1;
+    if tau > 0.0 && tau.is_finite() {
+        for j in 1..PRODUCT_BINS {
+            let target = -(-(j as f64) / PRODUCT_BINS as f64 * o).ln_1p();
+            if let Some((s, c)) = atm.invert_in_segment(ra, mua, b - a, col, target, &mean) {
+                let t = a + s;
+                if t > edges[count - 1].0 && t < b {
+                    edges[count] = (t, c);
+                    count += 1;
+                }
+            }
+        }
+    }
+    edges[count] = (b, *col);
+    (0..count).map(move |j| {
+        let (ta, ca) = edges[j];
+        let (tb, cb) = edges[j + 1];
+        let pc: Columns = std::array::from_fn(|c| (cb[c] - ca[c]).max(0.0));
+        (ta, tb, pc)
+    })
 }
 
 #[cfg(test)]

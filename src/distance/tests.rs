@@ -61,12 +61,12 @@ fn samplers_fit_their_pdf_in_every_case() {
     };
     let k = atm.coefficients(&wl);
     let cases = rays_by_case(&s);
-    let alpha = sidak_alpha(0.01, cases.len() * 3);
+    let alpha = sidak_alpha(0.01, cases.len() * DistanceSamplerKind::ALL.len());
     for (case, ray) in &cases {
         let iv = s.world.interval(ray).unwrap();
         for kind in DistanceSamplerKind::ALL {
             let prep = PreparedDistance::new(kind, atm, &k, ray, iv, s.star().direction(), s.world.shadow_radius());
-            if *case == ShadowCase::FullyShadowed && kind == DistanceSamplerKind::ShadowAware {
+            if *case == ShadowCase::FullyShadowed && kind.cuts_shadow() {
                 assert!(prep.is_empty());
                 assert!(prep.sample(atm, &k, ray, 0.5).is_none());
                 continue;
@@ -129,4 +129,52 @@ fn pdfs_integrate_to_one_or_to_the_collision_probability() {
             }
         }
     }
+}
+
+/// The product sampler follows the transmittance towards the star: on a ray from the ground
+/// at dusk that grazes the terminator (the default scene's star 5.711° below the horizon,
+/// looking 2° up towards it), its density relative to the shadow-aware sampler's is at least
+/// 10× higher at the far end of the lit interval (star high above the planet's limb) than at
+/// its start (star light grazing the ground), where `shadow-aware` is uniform in opacity. With
+/// the weights set to 1 it would be the shadow-aware sampler.
+#[test]
+fn product_sampler_follows_the_star_transmittance() {
+    let s = scene();
+    let atm = &s.world.atmosphere;
+    let k = atm.coefficients(&SampledWavelengths::monochromatic(550.0));
+    let o = DVec3::new(0.0, 0.0, atm.planet_radius + 1.0);
+    let ray = Ray::new(o, s.view_direction(2.0, 0.0));
+    let iv = s.world.interval(&ray).unwrap();
+    let star = s.star().direction();
+    let sa = PreparedDistance::new(
+        DistanceSamplerKind::ShadowAware,
+        atm,
+        &k,
+        &ray,
+        iv,
+        star,
+        s.world.shadow_radius(),
+    );
+    let pr = PreparedDistance::new(
+        DistanceSamplerKind::ShadowAwareProduct,
+        atm,
+        &k,
+        &ray,
+        iv,
+        star,
+        s.world.shadow_radius(),
+    );
+    assert_eq!(sa.lit.count, 1, "{:?}", sa.lit);
+    let (a, b) = sa.lit.intervals[0];
+    let ratio = |t: f64| pr.pdf(atm, &k, &ray, t)[0] / sa.pdf(atm, &k, &ray, t)[0];
+    let (near, far) = (ratio(a + 1e-3 * (b - a)), ratio(b - 1e-3 * (b - a)));
+    assert!(
+        far > 10.0 * near,
+        "pdf ratio product/shadow-aware: {near:.3e} at the start, {far:.3e} at the end"
+    );
+    let t_star = |t: f64| atm.optical_depth_to_space(&Ray::new(ray.at(t), star), &k)[0];
+    assert!(
+        t_star(a) > t_star(b) + 2.0,
+        "the star's optical depth must fall along the ray"
+    );
 }

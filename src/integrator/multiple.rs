@@ -125,8 +125,7 @@ pub fn multiple_scattering(
         // segment, the NEE sampler; a last segment under shadow-aware NEE needs neither.
         let (r0, mu0) = ray.origin_radius_mu();
         let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, iv.t0);
-        let full =
-            (fly || sampler != DistanceSamplerKind::ShadowAware).then(|| atm.columns_r_mu(ra, mua, iv.t1 - iv.t0));
+        let full = (fly || !sampler.cuts_shadow()).then(|| atm.columns_r_mu(ra, mua, iv.t1 - iv.t0));
         // Next-event estimation of a light along this segment.
         if let Some(n) = segment_nee(world, sampler, &ray, iv, ps, omega_u, u_nee, full.as_ref()) {
             let competing = if light_mis { q } else { 0.0 };

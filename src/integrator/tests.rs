@@ -217,10 +217,16 @@ fn estimator_std(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
 /// The conservative (Everest) cylinder skips line 5 (dusk, from the ground, looking away from
 /// the star at 10°): there nearly all of its samples land between its cylinder and the true
 /// shadow, where they are dark, and 25.6 million samples leave 4σ at 3.5 % of the value.
-const CONFIGS: [(&str, &[&str], bool, &[usize]); 5] = [
+const CONFIGS: [(&str, &[&str], bool, &[usize]); 6] = [
     ("free-flight", &["render.sampler=free-flight"], false, &[]),
     ("nds", &["render.sampler=nds"], false, &[]),
     ("shadow-aware", &["render.sampler=shadow-aware"], true, &[]),
+    (
+        "shadow-aware-product",
+        &["render.sampler=shadow-aware-product"],
+        true,
+        &[],
+    ),
     (
         "shadow-aware, hero pdf",
         &["render.sampler=shadow-aware", "render.mis=hero"],
