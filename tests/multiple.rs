@@ -237,8 +237,19 @@ fn guided_agrees_with_the_baseline() {
     for (k, &(star, alt, el, az, n, max_rel4)) in GUIDED_LINES.iter().enumerate() {
         let base = probe(&guided_scene(star, alt, 300 + k, &[]), el, az, 550.0, n);
         let estimator = if k % 2 == 0 { "guided" } else { "twilight" };
+        // Line 2 guides every vertex of the path instead of the first two.
+        let depth = if k == 2 {
+            "render.guide_max_depth=32"
+        } else {
+            "render.guide_max_depth=2"
+        };
         let g = probe(
-            &guided_scene(star, alt, 400 + k, &[&format!("render.ms_estimator={estimator}")]),
+            &guided_scene(
+                star,
+                alt,
+                400 + k,
+                &[&format!("render.ms_estimator={estimator}"), depth],
+            ),
             el,
             az,
             550.0,
@@ -287,6 +298,7 @@ fn a_wrong_guide_changes_the_variance_not_the_mean() {
         let g = m.guide.as_ref().unwrap();
         m.guide = Some(Guided {
             fraction: g.fraction,
+            max_depth: g.max_depth,
             table: std::sync::Arc::new(g.table.corrupted(how)),
         });
         let b = probe(&bad, el, 0.0, 550.0, n);

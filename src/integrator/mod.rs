@@ -103,6 +103,11 @@ pub struct MultipleScattering {
 pub struct Guided {
     /// Probability α_g of drawing from the guide (with the lobe's, below 1).
     pub fraction: f64,
+    /// The guide takes part at the first `max_depth` scattering vertices of a path (≥ 1);
+    /// deeper ones draw from the phase function (and lobe) alone. A mixture weight
+    /// `f/q ≤ f/((1 − α_g) p)` compounds along a path that keeps leaving the guide's lobe, which
+    /// made rare, bright deep-twilight paths heavier-tailed when every vertex was guided.
+    pub max_depth: u32,
     /// The precomputed table (shared by all threads and by copies of the integrator).
     pub table: std::sync::Arc<crate::guide::RadianceGuide>,
 }

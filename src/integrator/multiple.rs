@@ -29,9 +29,10 @@
 //! (a ground reflection counts as one): a light seen directly, once, or more often.
 
 use super::single::segment_nee;
-use super::{Guided, Layers, MultipleScattering, PathSpectra, Radiance, StarLobe};
+use super::{Layers, MultipleScattering, PathSpectra, Radiance, StarLobe};
 use crate::atmosphere::{Atmosphere, MAX_CONSTITUENTS};
 use crate::distance::{DistanceSamplerKind, PreparedDistance};
+use crate::guide::RadianceGuide;
 use crate::math::frame::Frame;
 use crate::math::{DVec3, Ray};
 use crate::phase::PhaseFunction;
@@ -78,7 +79,8 @@ pub fn multiple_scattering(
         star_directed,
         ref guide,
     } = *settings;
-    let guide = guide.as_ref();
+    let guide_all = guide.as_ref().map(|g| (&*g.table, g.fraction));
+    let guide_depth = guide.as_ref().map_or(0, |g| g.max_depth);
     let albedo = world.ground.albedo();
     let mut out = Layers::default();
     // f/p_hero and p_k/p_hero of the path so far.
@@ -102,6 +104,9 @@ pub fn multiple_scattering(
     }
 
     for depth in 1..=max_depth {
+        // The guide draws directions at the first `guide_depth` vertices only (the vertex
+        // on this segment has this depth; its NEE's escape density is the same mixture).
+        let guide = if depth <= guide_depth { guide_all } else { None };
         let Some(iv) = world.interval(&ray) else {
             break;
         };
@@ -359,7 +364,7 @@ pub fn sample_star_directed(
 pub fn guided_mix(
     world: &World,
     lobe: Option<StarLobe>,
-    g: &Guided,
+    g: (&RadianceGuide, f64),
     x: DVec3,
     dir: DVec3,
     p_phase: SampledSpectrum,
@@ -367,8 +372,8 @@ pub fn guided_mix(
 ) -> SampledSpectrum {
     let a_s = lobe.map_or(0.0, |l| l.fraction);
     let p_lobe = lobe.map_or(0.0, |l| l.pdf(world, dir));
-    let a_g = g.fraction;
-    let rest = a_s * p_lobe + a_g * g.table.pdf(world, x, dir);
+    let (table, a_g) = g;
+    let rest = a_s * p_lobe + a_g * table.pdf(world, x, dir);
     let a_p = 1.0 - a_s - a_g;
     SampledSpectrum::from_fn(|k| if sigma_s[k] > 0.0 { a_p * p_phase[k] + rest } else { 0.0 })
 }
@@ -380,7 +385,7 @@ pub fn guided_mix(
 pub fn sample_guided(
     world: &World,
     lobe: Option<StarLobe>,
-    g: &Guided,
+    g: (&RadianceGuide, f64),
     x: DVec3,
     dir_in: DVec3,
     w: &[f64],
@@ -389,11 +394,11 @@ pub fn sample_guided(
     u: [f64; 2],
 ) -> (DVec3, f64) {
     let a_s = lobe.map_or(0.0, |l| l.fraction);
-    let a_g = g.fraction;
+    let (table, a_g) = g;
     if u[0] < a_s + a_g {
         if u[0] >= a_s {
             let u0 = ((u[0] - a_s) / a_g).clamp(0.0, 1.0 - f64::EPSILON);
-            let dir = g.table.sample(world, x, [u0, u[1]]);
+            let dir = table.sample(world, x, [u0, u[1]]);
             return (dir, dir_in.dot(dir).clamp(-1.0, 1.0));
         }
         let l = lobe.expect("α_s > 0 only with a lobe");

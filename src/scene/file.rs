@@ -215,6 +215,9 @@ pub struct RenderSection {
     /// `"guided"`, `"twilight"`: the guide's grid `[altitudes, star angles, cosines,
     /// azimuths]` (2–128 each, cosines even; see `guide::GuideResolution`).
     pub guide_resolution: [u32; 4],
+    /// `"guided"`, `"twilight"`: the guide draws directions at the first this many scattering
+    /// vertices of a path (≥ 1).
+    pub guide_max_depth: u32,
 }
 impl Default for RenderSection {
     fn default() -> Self {
@@ -227,6 +230,7 @@ impl Default for RenderSection {
             star_directed_g: 0.9,
             guide_fraction: 0.5,
             guide_resolution: [16, 48, 32, 12],
+            guide_max_depth: 2,
             sampler: DistanceSamplerKind::ShadowAware,
             mis: HeroMis::Balance,
             wavelength_nm: None,
@@ -404,6 +408,12 @@ impl SceneFile {
                 ),
             )?;
         }
+        check(
+            r.guide_max_depth >= 1,
+            "render.guide_max_depth",
+            r.guide_max_depth,
+            "must be at least 1",
+        )?;
         let [na, ns, nc, nz] = r.guide_resolution;
         check(
             (2..=128).contains(&na)

@@ -206,6 +206,7 @@ impl Scene {
                     MsEstimator::Baseline | MsEstimator::StarDirected => None,
                     MsEstimator::Guided | MsEstimator::Twilight => Some(Guided {
                         fraction: rs.guide_fraction,
+                        max_depth: rs.guide_max_depth,
                         table: guide_for(&world, rs, reuse),
                     }),
                 },
@@ -281,6 +282,7 @@ impl Scene {
         f.render.star_directed_g = d.star_directed_g;
         f.render.guide_fraction = d.guide_fraction;
         f.render.guide_resolution = d.guide_resolution;
+        f.render.guide_max_depth = d.guide_max_depth;
         f.render.sampler = DistanceSamplerKind::ShadowAware;
         f.render.spp = 1;
         f.render.seed = 0;

@@ -88,22 +88,31 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
     );
     // The guide: its share and grid reach the integrator; the twilight mixture has both.
     let guide = |s: &Scene| match &s.integrator {
-        Integrator::Multiple(m) => m.guide.as_ref().map(|g| (g.fraction, g.table.resolution())),
+        Integrator::Multiple(m) => m
+            .guide
+            .as_ref()
+            .map(|g| (g.fraction, g.max_depth, g.table.resolution())),
         Integrator::Single(_) => panic!("single"),
     };
     let small = "render.guide_resolution=[4, 6, 8, 3]";
-    let g = multiple(&["render.ms_estimator=guided", "render.guide_fraction=0.6", small]).unwrap();
+    let g = multiple(&[
+        "render.ms_estimator=guided",
+        "render.guide_fraction=0.6",
+        "render.guide_max_depth=5",
+        small,
+    ])
+    .unwrap();
     let res = crate::guide::GuideResolution {
         altitudes: 4,
         star_angles: 6,
         cosines: 8,
         azimuths: 3,
     };
-    assert_eq!((guide(&g), star(&g)), (Some((0.6, res)), None));
+    assert_eq!((guide(&g), star(&g)), (Some((0.6, 5, res)), None));
     let t = multiple(&["render.ms_estimator=twilight", small]).unwrap();
     assert_eq!(
         (guide(&t), star(&t)),
-        (Some((0.5, res)), Some(StarLobe { fraction: 0.3, g: 0.9 }))
+        (Some((0.5, 2, res)), Some(StarLobe { fraction: 0.3, g: 0.9 }))
     );
     assert_eq!(guide(&multiple(&["render.ms_estimator=star-directed"]).unwrap()), None);
     assert_eq!(g.reference_key(), multiple(&[]).unwrap().reference_key());
