@@ -69,11 +69,15 @@ mod tests {
         for k in HeroMis::ALL {
             assert_eq!(serde_name(k), k.name());
         }
+        for k in crate::integrator::MsEstimator::ALL {
+            assert_eq!(serde_name(k), k.name());
+            assert_eq!(crate::integrator::MsEstimator::parse(k.name()), Ok(k));
+        }
         let e = DistanceSamplerKind::parse("magic").unwrap_err();
         assert_eq!(
             e,
-            "unknown sampler \"magic\": allowed are \"free-flight\", \"nds\", \"shadow-aware\""
+            "unknown sampler \"magic\": allowed are \"free-flight\", \"nds\", \"shadow-aware\", \"shadow-aware-product\""
         );
-        assert_eq!(DistanceSamplerKind::ALL.len(), 3);
+        assert_eq!(DistanceSamplerKind::ALL.len(), 4);
     }
 }

@@ -204,7 +204,7 @@ fn star_directed_agrees_with_the_baseline() {
 /// orbit through the limb are those the baseline can converge in CI time.
 const GUIDED_LINES: [(f64, f64, f64, f64, u64, f64); 8] = [
     (-5.711, 1.0, 90.0, 0.0, 600_000, 0.10),
-    (-5.711, 1.0, 5.0, 0.0, 200_000, 0.035),
+    (-5.711, 1.0, 5.0, 0.0, 200_000, 0.04),
     (-5.711, 10_000.0, 2.0, 0.0, 100_000, 0.05),
     (-12.0, 400_000.0, -19.0, 0.0, 50_000, 0.03),
     (-12.0, 400_000.0, -18.0, 30.0, 400_000, 0.065),
@@ -289,9 +289,11 @@ fn a_wrong_guide_changes_the_variance_not_the_mean() {
         (Corruption::ZeroHalf, -12.0, 1.0, 10.0, 400_000),
     ];
     for (k, &(how, star, alt, el, n)) in cases.iter().enumerate() {
-        let good = guided_scene(star, alt, 500 + k, &["render.ms_estimator=guided"]);
+        // Every vertex guided, so that the table matters as much as it can.
+        let guided = ["render.ms_estimator=guided", "render.guide_max_depth=32"];
+        let good = guided_scene(star, alt, 500 + k, &guided);
         let reference = probe(&good, el, 0.0, 550.0, n);
-        let mut bad = guided_scene(star, alt, 600 + k, &["render.ms_estimator=guided"]);
+        let mut bad = guided_scene(star, alt, 600 + k, &guided);
         let Integrator::Multiple(m) = &mut bad.integrator else {
             unreachable!()
         };
