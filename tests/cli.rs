@@ -3,18 +3,9 @@
 
 use dusk::film::exr_io::{read_exr_channels, read_exr_metadata};
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn dusk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dusk"))
-        .args(args)
-        .output()
-        .expect("run dusk")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{dusk, stderr};
 
 fn files_in(dir: &Path) -> Vec<String> {
     std::fs::read_dir(dir)

@@ -12,18 +12,10 @@ use dusk::render::parts::{render_part, write_part};
 use dusk::render::render;
 use dusk::scene::Scene;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn dusk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dusk"))
-        .args(args)
-        .output()
-        .expect("run dusk")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{dusk, stderr};
 
 fn scene(extra: &[&str]) -> Scene {
     let mut o: Vec<String> = ["camera.width=12", "camera.height=6", "render.spp=64"]

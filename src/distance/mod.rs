@@ -187,24 +187,10 @@ impl PreparedDistance {
             };
             if cut {
                 for (pa, pb, pcol) in product_bins(atm, k, ray, a, b, &col) {
-                    let across = Atmosphere::tau_from_columns(&pcol, k);
-                    let j = p.pieces;
-                    p.piece[j] = (pa, pb);
-                    p.col_across[j] = pcol;
-                    p.tau_before[j] = before;
-                    p.tau_across[j] = across;
-                    before += across;
-                    p.pieces += 1;
+                    p.push_piece((pa, pb), pcol, &mut before, k);
                 }
             } else {
-                let across = Atmosphere::tau_from_columns(&col, k);
-                let j = p.pieces;
-                p.piece[j] = (a, b);
-                p.col_across[j] = col;
-                p.tau_before[j] = before;
-                p.tau_across[j] = across;
-                before += across;
-                p.pieces += 1;
+                p.push_piece((a, b), col, &mut before, k);
             }
             pos = b;
         }
@@ -219,6 +205,20 @@ impl PreparedDistance {
             _ => p.mass[..p.pieces].iter().fold(zero, |acc, &m| acc + m),
         };
         p
+    }
+
+    /// Appends the piece `range` with columns `col`, after optical depth `before` (which it
+    /// advances past the piece).
+    #[inline]
+    fn push_piece(&mut self, range: (f64, f64), col: Columns, before: &mut SampledSpectrum, k: &Coefficients) {
+        let across = Atmosphere::tau_from_columns(&col, k);
+        let j = self.pieces;
+        self.piece[j] = range;
+        self.col_across[j] = col;
+        self.tau_before[j] = *before;
+        self.tau_across[j] = across;
+        *before += across;
+        self.pieces += 1;
     }
 
     /// The product sampler's piece weights: the transmittance towards the star at the middle

@@ -51,15 +51,7 @@ pub fn write_exr(film: &Film, path: &Path, metadata: &[(&str, String)]) -> std::
         AnyChannels::sort(SmallVec::from_vec(channels)),
     );
     let image = Image::from_layer(layer);
-    let tmp = super::png_io::temporary_path(path);
-    image
-        .write()
-        .to_file(&tmp)
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("cannot write {}: {e}", path.display())
-    })
+    super::png_io::write_atomically(path, |tmp| image.write().to_file(tmp).map_err(|e| e.to_string()))
 }
 
 /// Reads the named float channels of the first layer of an EXR file (row-major).

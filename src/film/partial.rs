@@ -77,15 +77,7 @@ pub fn write_partial_exr(film: &Film, path: &Path, metadata: &[(&str, String)]) 
         ));
     }
     let image = Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions(size)), layers);
-    let tmp = super::png_io::temporary_path(path);
-    image
-        .write()
-        .to_file(&tmp)
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("cannot write {}: {e}", path.display())
-    })
+    super::png_io::write_atomically(path, |tmp| image.write().to_file(tmp).map_err(|e| e.to_string()))
 }
 
 /// A partial file read back.

@@ -11,6 +11,17 @@ pub fn temporary_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
 
+/// Writes `path` atomically: `write` fills a temporary file beside it, which is then renamed
+/// over `path`; on any failure the temporary file is removed and the error names `path`.
+pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
+    let tmp = temporary_path(path);
+    let result = write(&tmp).and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
 /// Encodes 8-bit RGB `data` (row-major, 3 bytes per pixel) as a PNG tagged sRGB.
 pub fn encode_png(width: u32, height: u32, data: &[u8]) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
@@ -28,15 +39,8 @@ pub fn encode_png(width: u32, height: u32, data: &[u8]) -> Result<Vec<u8>, Strin
 
 /// Writes 8-bit RGB `data` (row-major, 3 bytes per pixel) to `path` atomically.
 pub fn write_png(path: &Path, width: u32, height: u32, data: &[u8]) -> Result<(), String> {
-    let tmp = temporary_path(path);
-    let result = encode_png(width, height, data).and_then(|bytes| {
-        std::fs::write(&tmp, bytes).map_err(|e| e.to_string())?;
-        std::fs::rename(&tmp, path).map_err(|e| e.to_string())
-    });
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(|e| format!("cannot write {}: {e}", path.display()))
+    let bytes = encode_png(width, height, data).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    write_atomically(path, |tmp| std::fs::write(tmp, bytes).map_err(|e| e.to_string()))
 }
 
 /// Checks before rendering that files can be created beside `path` (creates and removes a

@@ -104,9 +104,12 @@ pub fn multiple_scattering(
     }
 
     for depth in 1..=max_depth {
-        // The guide draws directions at the first `guide_depth` vertices only (the vertex
-        // on this segment has this depth; its NEE's escape density is the same mixture).
-        let guide = if depth <= guide_depth { guide_all } else { None };
+        // The direction mixture of a vertex on this segment (the guide takes part at the first
+        // `guide_depth` vertices only); its NEE's escape density is the same mixture's.
+        let mixture = DirectionMixture {
+            lobe: star_directed,
+            guide: if depth <= guide_depth { guide_all } else { None },
+        };
         let Some(iv) = world.interval(&ray) else {
             break;
         };
@@ -134,11 +137,7 @@ pub fn multiple_scattering(
         // Next-event estimation of a light along this segment.
         if let Some(n) = segment_nee(world, sampler, &ray, iv, ps, omega_u, u_nee, full.as_ref()) {
             let competing = if light_mis { q } else { 0.0 };
-            let p_escape = match (star_directed, guide) {
-                (None, None) => n.p_escape_with(n.p_phase),
-                (Some(lobe), None) => n.p_escape_with(lobe.mix(n.p_phase, n.sigma_s, lobe.pdf(world, n.omega))),
-                (lobe, Some(g)) => n.p_escape_with(guided_mix(world, lobe, g, n.x, n.omega, n.p_phase, n.sigma_s)),
-            };
+            let p_escape = n.p_escape_with(mixture.density(world, n.x, n.omega, n.p_phase, n.sigma_s));
             let denom = mis.combine(r * (n.p_nee + p_escape * competing));
             if denom > 0.0 {
                 add(&mut out, depth, beta * n.f / denom);
@@ -171,36 +170,16 @@ pub fn multiple_scattering(
                 }
                 // Pick a constituent in proportion to its hero scattering, sample its phase.
                 let hero_scattering: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|i| ps.k.sigma_s[i][0] * d[i]);
-                // (Star-directed: from the mixture with the lobe about the light instead.)
-                let (dir, mu) = match (star_directed, guide) {
-                    (lobe, Some(g)) => sample_guided(
-                        world,
-                        lobe,
-                        g,
-                        x,
-                        ray.dir,
-                        &hero_scattering[..ps.k.count],
-                        sigma_s[0],
-                        ps.wl.lambda[0],
-                        u_dir,
-                    ),
-                    (None, None) => {
-                        let (chosen, u0) = select_constituent(&hero_scattering[..ps.k.count], sigma_s[0], u_dir[0]);
-                        let smp = atm.constituents[chosen]
-                            .phase
-                            .sample(ray.dir, [u0, u_dir[1]], ps.wl.lambda[0]);
-                        (smp.dir, smp.mu)
-                    }
-                    (Some(lobe), None) => sample_star_directed(
-                        world,
-                        lobe,
-                        ray.dir,
-                        &hero_scattering[..ps.k.count],
-                        sigma_s[0],
-                        ps.wl.lambda[0],
-                        u_dir,
-                    ),
-                };
+                // (With a lobe or the guide: from their mixture with it.)
+                let (dir, mu) = mixture.sample(
+                    world,
+                    x,
+                    ray.dir,
+                    &hero_scattering[..ps.k.count],
+                    sigma_s[0],
+                    ps.wl.lambda[0],
+                    u_dir,
+                );
                 // Per wavelength: f = T σ_s,mix(μ); pdf = p_ff · p_phase,mix(μ) (star-directed:
                 // p_ff · q, the mixture with the lobe, for every wavelength as hero).
                 let mut f = SampledSpectrum::zero();
@@ -210,11 +189,7 @@ pub fn multiple_scattering(
                     }
                 }
                 let p_dir = SampledSpectrum::from_fn(|k| if sigma_s[k] > 0.0 { f[k] / sigma_s[k] } else { 0.0 });
-                let p_dir = match (star_directed, guide) {
-                    (None, None) => p_dir,
-                    (Some(lobe), None) => lobe.mix(p_dir, sigma_s, lobe.pdf(world, dir)),
-                    (lobe, Some(g)) => guided_mix(world, lobe, g, x, dir, p_dir, sigma_s),
-                };
+                let p_dir = mixture.density(world, x, dir, p_dir, sigma_s);
                 let p = p_ff * p_dir;
                 beta = beta * tau.exp_neg() * f / p[0];
                 r = r * p / p[0];
@@ -311,108 +286,95 @@ impl StarLobe {
         }
         p
     }
+}
 
-    /// The mixture density `q_k = (1 − α) p_phase,k + α p_lobe` per wavelength, 0 where the
-    /// mixture does not scatter (there a path with that hero would have stopped).
+/// The direction mixture at a medium vertex: the phase function, with optionally the star
+/// lobe (share α_s) and the radiance guide (share α_g),
+/// `q(ω) = (1 − α_s − α_g)·p_phase,mix(ω_in·ω) + α_s·p_lobe(ω) + α_g·p_guide(x, ω)`.
+/// Without either it is the phase function itself, drawn and weighted exactly as the baseline.
+#[derive(Clone, Copy)]
+pub struct DirectionMixture<'a> {
+    pub lobe: Option<StarLobe>,
+    pub guide: Option<(&'a RadianceGuide, f64)>,
+}
+
+impl DirectionMixture<'_> {
+    /// `(α_s, α_g)`, 0 for an absent part.
     #[inline]
-    pub fn mix(&self, p_phase: SampledSpectrum, sigma_s: SampledSpectrum, p_lobe: f64) -> SampledSpectrum {
-        let a = self.fraction;
-        SampledSpectrum::from_fn(|k| {
-            if sigma_s[k] > 0.0 {
-                (1.0 - a) * p_phase[k] + a * p_lobe
-            } else {
-                0.0
-            }
-        })
+    fn shares(&self) -> (f64, f64) {
+        (self.lobe.map_or(0.0, |l| l.fraction), self.guide.map_or(0.0, |g| g.1))
     }
-}
 
-/// Draws a direction after travel direction `dir_in` from the star-directed mixture: with
-/// probability `α` the lobe (a light by its pmf, then Henyey-Greenstein about its centre), else
-/// a constituent in proportion to its hero scattering `w` (`total` = Σ w) and its phase
-/// function. Returns the direction and its scattering cosine `dir_in·dir`. With `α = 0` it
-/// consumes `u` exactly as the baseline does.
-pub fn sample_star_directed(
-    world: &World,
-    lobe: StarLobe,
-    dir_in: DVec3,
-    w: &[f64],
-    total: f64,
-    lambda_nm: f64,
-    u: [f64; 2],
-) -> (DVec3, f64) {
-    let a = lobe.fraction;
-    if u[0] < a {
-        let (li, _, u0) = world.select_light((u[0] / a).min(1.0 - f64::EPSILON));
-        let s = world.lights()[li].direction();
-        let smp = PhaseFunction::HenyeyGreenstein { g: lobe.g }.sample(s, [u0, u[1]], lambda_nm);
-        (smp.dir, dir_in.dot(smp.dir).clamp(-1.0, 1.0))
-    } else {
-        let u0 = ((u[0] - a) / (1.0 - a)).clamp(0.0, 1.0 - f64::EPSILON);
-        let (chosen, u0) = select_constituent(w, total, u0);
-        let smp = world.atmosphere.constituents[chosen]
-            .phase
-            .sample(dir_in, [u0, u[1]], lambda_nm);
-        (smp.dir, smp.mu)
+    /// The mixture's density at `x` towards `dir` per wavelength, from the phase density
+    /// `p_phase` there: `p_phase` itself without lobe and guide, else `q_k`, 0 where the mixture
+    /// does not scatter (a path with that hero would have stopped).
+    #[inline]
+    pub fn density(
+        &self,
+        world: &World,
+        x: DVec3,
+        dir: DVec3,
+        p_phase: SampledSpectrum,
+        sigma_s: SampledSpectrum,
+    ) -> SampledSpectrum {
+        if self.lobe.is_none() && self.guide.is_none() {
+            return p_phase;
+        }
+        let (a_s, a_g) = self.shares();
+        let mut rest = 0.0;
+        if let Some(l) = self.lobe {
+            rest += a_s * l.pdf(world, dir);
+        }
+        if let Some((table, _)) = self.guide {
+            rest += a_g * table.pdf(world, x, dir);
+        }
+        let a_p = 1.0 - a_s - a_g;
+        SampledSpectrum::from_fn(|k| if sigma_s[k] > 0.0 { a_p * p_phase[k] + rest } else { 0.0 })
     }
-}
 
-/// The mixture density of the guided estimator at `x` towards `dir`, per wavelength:
-/// `q_k = (1 − α_s − α_g) p_phase,k + α_s p_lobe + α_g p_guide`, 0 where the mixture does not
-/// scatter.
-#[inline]
-pub fn guided_mix(
-    world: &World,
-    lobe: Option<StarLobe>,
-    g: (&RadianceGuide, f64),
-    x: DVec3,
-    dir: DVec3,
-    p_phase: SampledSpectrum,
-    sigma_s: SampledSpectrum,
-) -> SampledSpectrum {
-    let a_s = lobe.map_or(0.0, |l| l.fraction);
-    let p_lobe = lobe.map_or(0.0, |l| l.pdf(world, dir));
-    let (table, a_g) = g;
-    let rest = a_s * p_lobe + a_g * table.pdf(world, x, dir);
-    let a_p = 1.0 - a_s - a_g;
-    SampledSpectrum::from_fn(|k| if sigma_s[k] > 0.0 { a_p * p_phase[k] + rest } else { 0.0 })
-}
-
-/// Draws a direction at `x` after travel direction `dir_in` from the guided mixture: with
-/// probability `α_s` the star lobe, with `α_g` the radiance guide, else a constituent ∝ its
-/// hero scattering `w` and its phase function. Returns the direction and `dir_in·dir`.
-#[allow(clippy::too_many_arguments)]
-pub fn sample_guided(
-    world: &World,
-    lobe: Option<StarLobe>,
-    g: (&RadianceGuide, f64),
-    x: DVec3,
-    dir_in: DVec3,
-    w: &[f64],
-    total: f64,
-    lambda_nm: f64,
-    u: [f64; 2],
-) -> (DVec3, f64) {
-    let a_s = lobe.map_or(0.0, |l| l.fraction);
-    let (table, a_g) = g;
-    if u[0] < a_s + a_g {
-        if u[0] >= a_s {
+    /// Draws a direction at `x` after travel direction `dir_in`: with probability `α_s` the
+    /// lobe (a light by its pmf, then Henyey-Greenstein about its centre), with `α_g` the
+    /// guide, else a constituent in proportion to its hero scattering `w` (`total` = Σ w) and
+    /// its phase function. Returns the direction and its scattering cosine `dir_in·dir`. Without
+    /// lobe and guide (or with zero shares) it consumes `u` exactly as the baseline does.
+    #[allow(clippy::too_many_arguments)]
+    pub fn sample(
+        &self,
+        world: &World,
+        x: DVec3,
+        dir_in: DVec3,
+        w: &[f64],
+        total: f64,
+        lambda_nm: f64,
+        u: [f64; 2],
+    ) -> (DVec3, f64) {
+        let phase = |u0: f64| {
+            let (chosen, u0) = select_constituent(w, total, u0);
+            let smp = world.atmosphere.constituents[chosen]
+                .phase
+                .sample(dir_in, [u0, u[1]], lambda_nm);
+            (smp.dir, smp.mu)
+        };
+        if self.lobe.is_none() && self.guide.is_none() {
+            return phase(u[0]);
+        }
+        let (a_s, a_g) = self.shares();
+        if u[0] < a_s {
+            let l = self.lobe.expect("α_s > 0 only with a lobe");
+            let (li, _, u0) = world.select_light((u[0] / a_s).min(1.0 - f64::EPSILON));
+            let s = world.lights()[li].direction();
+            let smp = PhaseFunction::HenyeyGreenstein { g: l.g }.sample(s, [u0, u[1]], lambda_nm);
+            return (smp.dir, dir_in.dot(smp.dir).clamp(-1.0, 1.0));
+        }
+        if let Some((table, _)) = self.guide
+            && u[0] < a_s + a_g
+        {
             let u0 = ((u[0] - a_s) / a_g).clamp(0.0, 1.0 - f64::EPSILON);
             let dir = table.sample(world, x, [u0, u[1]]);
             return (dir, dir_in.dot(dir).clamp(-1.0, 1.0));
         }
-        let l = lobe.expect("α_s > 0 only with a lobe");
-        let (li, _, u0) = world.select_light((u[0] / a_s).min(1.0 - f64::EPSILON));
-        let s = world.lights()[li].direction();
-        let smp = PhaseFunction::HenyeyGreenstein { g: l.g }.sample(s, [u0, u[1]], lambda_nm);
-        return (smp.dir, dir_in.dot(smp.dir).clamp(-1.0, 1.0));
+        phase(((u[0] - a_s - a_g) / (1.0 - a_s - a_g)).clamp(0.0, 1.0 - f64::EPSILON))
     }
-    let u0 = ((u[0] - a_s - a_g) / (1.0 - a_s - a_g)).clamp(0.0, 1.0 - f64::EPSILON);
-    let (chosen, u0) = select_constituent(w, total, u0);
-    let smp = world.atmosphere.constituents[chosen]
-        .phase
-        .sample(dir_in, [u0, u[1]], lambda_nm);
-    (smp.dir, smp.mu)
 }
 
 /// `p_A,k / p_B,k` for a phase-sampled direction `omega` into light `li`'s disk from the
@@ -495,7 +457,12 @@ mod tests {
             let mut st = Stream::new(11, k as u64, 5);
             let samples: Vec<[f64; 2]> = (0..200_000)
                 .map(|_| {
-                    let (dir, mu) = sample_star_directed(world, lobe, dir_in, &w, total, 550.0, st.uniform2());
+                    let mixture = DirectionMixture {
+                        lobe: Some(lobe),
+                        guide: None,
+                    };
+                    let x = DVec3::new(0.0, 0.0, world.ground.min_radius() + 500.0);
+                    let (dir, mu) = mixture.sample(world, x, dir_in, &w, total, 550.0, st.uniform2());
                     assert!((dir.length() - 1.0).abs() < 1e-12 && (mu - dir_in.dot(dir)).abs() < 1e-12);
                     let l = frame.to_local(dir);
                     [l.z.clamp(-1.0, 1.0), l.y.atan2(l.x)]
