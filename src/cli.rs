@@ -44,6 +44,51 @@ fn parse_sampler(s: &str) -> Result<DistanceSamplerKind, String> {
     DistanceSamplerKind::parse(s)
 }
 
+/// An integer flag within `lo..=hi`; the message says what is allowed.
+fn bounded(s: &str, lo: u64, hi: u64, what: &str) -> Result<u64, String> {
+    let allowed = || format!("{what} must be an integer from {lo} to {hi}");
+    let v: u64 = s.trim().parse().map_err(|_| allowed())?;
+    if (lo..=hi).contains(&v) { Ok(v) } else { Err(allowed()) }
+}
+
+/// Largest samples per pixel (as `render.spp` allows).
+pub const MAX_SPP: u64 = dusk::scene::MAX_SPP as u64;
+/// Largest probe sample count: 2⁴⁰ ≈ 1.1e12 (days of work; the sums stay exact to 1e-4).
+pub const MAX_PROBE_SAMPLES: u64 = 1 << 40;
+/// Most worker threads.
+pub const MAX_THREADS: u64 = 1024;
+/// Longest time budget of `compare` (seconds): 1e6 s, 11.6 days.
+pub const MAX_SECONDS: f64 = 1e6;
+
+fn parse_seed(s: &str) -> Result<u64, String> {
+    // TOML integers are signed 64-bit, and the seed goes into the scene's TOML.
+    bounded(s, 0, i64::MAX as u64, "the seed")
+}
+fn parse_threads(s: &str) -> Result<usize, String> {
+    bounded(s, 1, MAX_THREADS, "the thread count").map(|v| v as usize)
+}
+fn parse_spp(s: &str) -> Result<u32, String> {
+    bounded(s, 1, MAX_SPP, "samples per pixel").map(|v| v as u32)
+}
+fn parse_side(s: &str) -> Result<u32, String> {
+    bounded(s, 1, dusk::scene::MAX_IMAGE_SIDE as u64, "an image side in pixels").map(|v| v as u32)
+}
+fn parse_samples(s: &str) -> Result<u64, String> {
+    // A standard error needs two samples.
+    bounded(s, 2, MAX_PROBE_SAMPLES, "the sample count")
+}
+fn parse_depth(s: &str) -> Result<u32, String> {
+    bounded(s, 1, u32::MAX as u64, "the depth").map(|v| v as u32)
+}
+fn parse_seconds(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|_| format!("a number of seconds, in (0, {MAX_SECONDS}]"))?;
+    if v > 0.0 && v <= MAX_SECONDS {
+        Ok(v)
+    } else {
+        Err(format!("must be a number of seconds in (0, {MAX_SECONDS}]"))
+    }
+}
+
 /// Options shared by every command that reads a scene.
 #[derive(Args, Debug, Clone)]
 pub struct SceneArgs {
@@ -55,17 +100,17 @@ pub struct SceneArgs {
     /// Distance sampler: free-flight, nds or shadow-aware (overrides render.sampler).
     #[arg(long, value_parser = parse_sampler)]
     pub sampler: Option<DistanceSamplerKind>,
-    /// Seed of the random streams (overrides render.seed).
-    #[arg(long)]
+    /// Seed of the random streams (overrides render.seed), 0 to 2^63−1.
+    #[arg(long, value_parser = parse_seed, allow_negative_numbers = true)]
     pub seed: Option<u64>,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
+    /// Worker threads (default: all cores), 1 to 1024. Results do not depend on it.
+    #[arg(long, value_parser = parse_threads, allow_negative_numbers = true)]
     pub threads: Option<usize>,
     /// Light transport: single or multiple (overrides render.integrator).
     #[arg(long, value_parser = IntegratorKind::parse)]
     pub integrator: Option<IntegratorKind>,
     /// Most scattering events per path with the multiple integrator (overrides render.max_depth).
-    #[arg(long)]
+    #[arg(long, value_parser = parse_depth, allow_negative_numbers = true)]
     pub max_depth: Option<u32>,
 }
 
@@ -93,14 +138,14 @@ impl SceneArgs {
 pub struct RenderArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// Samples per pixel (overrides render.spp).
-    #[arg(long)]
+    /// Samples per pixel (overrides render.spp), 1 to 2^24.
+    #[arg(long, value_parser = parse_spp, allow_negative_numbers = true)]
     pub spp: Option<u32>,
     /// Image width in pixels (overrides camera.width).
-    #[arg(long)]
+    #[arg(long, value_parser = parse_side, allow_negative_numbers = true)]
     pub width: Option<u32>,
     /// Image height in pixels (overrides camera.height).
-    #[arg(long)]
+    #[arg(long, value_parser = parse_side, allow_negative_numbers = true)]
     pub height: Option<u32>,
     /// Output path without extension: writes PATH.exr and PATH.png (default dusk); a part writes
     /// the partial PATH.exr (default dusk-part-I-of-N or dusk-samples-A-B).
@@ -129,8 +174,8 @@ pub struct MergeArgs {
     /// Merge what is there when parts are missing (a warning, and the spp actually merged).
     #[arg(long)]
     pub allow_partial: bool,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
+    /// Worker threads (default: all cores), 1 to 1024. Results do not depend on it.
+    #[arg(long, value_parser = parse_threads, allow_negative_numbers = true)]
     pub threads: Option<usize>,
 }
 
@@ -144,11 +189,11 @@ pub struct ProbeArgs {
     /// View azimuth relative to the star's azimuth (degrees; 0 = towards the star).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub azimuth: f64,
-    /// Wavelength (nm, 360–830).
-    #[arg(long, default_value_t = 550.0)]
-    pub wavelength: f64,
-    /// Number of Monte Carlo samples.
-    #[arg(long, default_value_t = 100_000)]
+    /// Wavelength (nm, 360–830; default: the scene's render.wavelength_nm, else 550).
+    #[arg(long, allow_negative_numbers = true)]
+    pub wavelength: Option<f64>,
+    /// Number of Monte Carlo samples, 2 to 2^40.
+    #[arg(long, default_value_t = 100_000, value_parser = parse_samples, allow_negative_numbers = true)]
     pub samples: u64,
     /// Print one JSON object instead of text.
     #[arg(long)]
@@ -167,10 +212,10 @@ pub struct StudyArgs {
     #[arg(long)]
     pub reference: Option<PathBuf>,
     /// Image width (overrides camera.width).
-    #[arg(long)]
+    #[arg(long, value_parser = parse_side, allow_negative_numbers = true)]
     pub width: Option<u32>,
     /// Image height (overrides camera.height).
-    #[arg(long)]
+    #[arg(long, value_parser = parse_side, allow_negative_numbers = true)]
     pub height: Option<u32>,
 }
 
@@ -178,8 +223,8 @@ pub struct StudyArgs {
 pub struct ConvergeArgs {
     #[command(flatten)]
     pub study: StudyArgs,
-    /// Largest samples per pixel (passes double up to it).
-    #[arg(long, default_value_t = 64)]
+    /// Largest samples per pixel (passes double up to it), 1 to 2^24.
+    #[arg(long, default_value_t = 64, value_parser = parse_spp, allow_negative_numbers = true)]
     pub max_spp: u32,
     /// Output directory (created if missing).
     #[arg(long, default_value = "converge")]
@@ -190,8 +235,8 @@ pub struct ConvergeArgs {
 pub struct CompareArgs {
     #[command(flatten)]
     pub study: StudyArgs,
-    /// Render-time budget per technique (seconds).
-    #[arg(long, default_value_t = 10.0)]
+    /// Render-time budget per technique (seconds, at most 1e6).
+    #[arg(long, default_value_t = 10.0, value_parser = parse_seconds, allow_negative_numbers = true)]
     pub seconds: f64,
     /// Output directory (created if missing).
     #[arg(long, default_value = "compare")]

@@ -8,7 +8,7 @@ use cli::{
     Cli, Command, CompareArgs, ConvergeArgs, MergeArgs, ProbeArgs, RenderArgs, SceneArgs, StudyArgs, TonemapArgs,
 };
 use dusk::film::Film;
-use dusk::film::png_io::check_writable;
+use dusk::output::check_writable;
 use dusk::film::sums::decomposition;
 use dusk::render::parts::{describe_ranges, part_range, render_part, write_part};
 use dusk::render::{multiply_scattered_share, output_paths, progress_len, render, write_images};
@@ -18,7 +18,11 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => return clap_error(e),
+    };
+    install_signal_handler();
     let result = match cli.command {
         Command::Probe(a) => run_probe(a),
         Command::Render(a) => run_render(a),
@@ -29,6 +33,11 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // Interrupted: the message says what was kept.
+        Err(e) if e.code >= 128 => {
+            eprintln!("{}", e.message);
+            ExitCode::from(e.code)
+        }
         Err(e) => {
             eprintln!("error: {}", e.message);
             ExitCode::from(e.code)
@@ -36,11 +45,82 @@ fn main() -> ExitCode {
     }
 }
 
+/// A command-line error as one line (clap's own runs to several: the error, a tip, the usage),
+/// exit status 2; help and version print as clap writes them, exit 0.
+fn clap_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(
+        e.kind(),
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        let _ = e.print();
+        return ExitCode::from(if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+            2
+        } else {
+            0
+        });
+    }
+    let text = e.render().to_string();
+    let mut parts: Vec<String> = Vec::new();
+    for line in text.lines().map(str::trim) {
+        if line.is_empty() || line.starts_with("Usage:") || line.starts_with("For more information") {
+            continue;
+        }
+        parts.push(line.trim_start_matches("error: ").to_string());
+    }
+    eprintln!("error: {}; see dusk --help", parts.join("; "));
+    ExitCode::from(2)
+}
+
+/// SIGINT and SIGTERM: during `render`, the first asks the render to stop after the samples
+/// done so far and write them; any other (and a second one) removes every temporary output
+/// and exits at once with 128 + the signal.
+fn install_signal_handler() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        for sig in signals.forever() {
+            let name = dusk::interrupt::signal_name(sig);
+            if dusk::interrupt::keeps_work() && dusk::interrupt::requested().is_none() {
+                dusk::interrupt::request(sig);
+                eprintln!("\n{name}: stopping; the samples done so far will be written (again to stop at once)");
+            } else {
+                dusk::output::abandon_all();
+                eprintln!("\n{name}: stopped; no output written");
+                std::process::exit(128 + sig);
+            }
+        }
+    });
+}
+
+/// `--out PATH` must name a file (without extension), not a directory.
+fn check_out(out: &std::path::Path) -> Result<(), dusk::CliError> {
+    let s = out.to_string_lossy();
+    if s.is_empty() || s.ends_with('/') || out.is_dir() || out.file_name().is_none() {
+        return Err(dusk::CliError::input(format!(
+            "--out {s}: names a directory; give a file path without extension, e.g. {}dusk",
+            if s.ends_with('/') || s.is_empty() { s.to_string() } else { format!("{s}/") }
+        )));
+    }
+    Ok(())
+}
+
+/// Prints the scene's warnings (one line each) on stderr.
+fn warn(scene: &Scene) {
+    for w in scene.warnings() {
+        eprintln!("warning: {}: {w}", scene.source);
+    }
+}
+
 fn load(args: &SceneArgs) -> Result<Scene, dusk::CliError> {
     if let Some(t) = args.threads {
         dusk::set_threads(t)?;
     }
-    Scene::load(args.scene.as_deref(), &args.overrides()).map_err(|e| dusk::CliError::input(e.0))
+    let scene = Scene::load(args.scene.as_deref(), &args.overrides()).map_err(|e| dusk::CliError::input(e.0))?;
+    warn(&scene);
+    Ok(scene)
 }
 
 /// The `dusk render` command.
@@ -58,7 +138,11 @@ fn run_render(a: RenderArgs) -> Result<(), dusk::CliError> {
     if let Some(h) = a.height {
         overrides.push(format!("camera.height={h}"));
     }
+    if let Some(out) = &a.out {
+        check_out(out)?;
+    }
     let scene = Scene::load(a.scene.scene.as_deref(), &overrides).map_err(|e| dusk::CliError::input(e.0))?;
+    warn(&scene);
     let spp = scene.render.spp;
 
     // A part: which samples, checked before any work.
@@ -91,10 +175,47 @@ fn run_render(a: RenderArgs) -> Result<(), dusk::CliError> {
     let (w, h) = scene.camera.resolution();
     let bar = progress_bar(w, h);
     let start = Instant::now();
+    // Ctrl-C from here on keeps the passes done (a second one stops at once).
+    dusk::interrupt::set_keeps_work(true);
     let film = render(&scene, Some(&bar));
     let seconds = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
+    let done = film.sums.samples() as u32;
+    if done < spp {
+        let sig = dusk::interrupt::requested().unwrap_or(2);
+        let name = dusk::interrupt::signal_name(sig);
+        if done == 0 {
+            return Err(dusk::CliError {
+                message: format!("{name}: interrupted before the first sample pass was done; no output written"),
+                code: (128 + sig) as u8,
+            });
+        }
+        // The image of the samples done is the image of a render of that many.
+        let partial = scene.with_seed_and_spp(scene.render.seed, done);
+        let mut meta = dusk::render::image_metadata(&partial, seconds);
+        meta.push(("interrupted", format!("{name} after {done} of {spp} spp")));
+        dusk::render::write_images_with(&film, &out, &meta, scene.render.exposure_ev).map_err(dusk::CliError::failure)?;
+        return Err(dusk::CliError {
+            message: format!(
+                "{name}: interrupted after {done} of {spp} spp ({seconds:.2} s); wrote {} and {} with the {done} spp done",
+                exr.display(),
+                png.display()
+            ),
+            code: (128 + sig) as u8,
+        });
+    }
     write_images(&scene, &film, &out, seconds).map_err(dusk::CliError::failure)?;
+    if let Some(sig) = dusk::interrupt::requested() {
+        return Err(dusk::CliError {
+            message: format!(
+                "{}: the render was complete; wrote {} and {}",
+                dusk::interrupt::signal_name(sig),
+                exr.display(),
+                png.display()
+            ),
+            code: (128 + sig) as u8,
+        });
+    }
     let samples = scene.camera.pixel_count() as f64 * spp as f64;
     println!(
         "rendered {} ({w}x{h}, {spp} spp, {}) in {seconds:.2} s: {:.3} M samples/s; wrote {} and {}",
@@ -135,6 +256,7 @@ fn run_render_part(
         Some((i, n)) => format!("dusk-part-{i}-of-{n}").into(),
         None => format!("dusk-samples-{first}-{end}").into(),
     });
+    check_out(&out)?;
     let (exr, _) = output_paths(&out);
     check_writable(&exr).map_err(dusk::CliError::input)?;
     let (w, h) = scene.camera.resolution();
@@ -169,6 +291,7 @@ fn run_merge(a: MergeArgs) -> Result<(), dusk::CliError> {
     if let Some(t) = a.threads {
         dusk::set_threads(t)?;
     }
+    check_out(&a.out)?;
     let r = dusk::render::parts::merge(&a.parts, &a.out, a.allow_partial)?;
     if !r.missing.is_empty() {
         eprintln!(
@@ -196,10 +319,10 @@ fn run_merge(a: MergeArgs) -> Result<(), dusk::CliError> {
 
 fn run_probe(a: ProbeArgs) -> Result<(), dusk::CliError> {
     let scene = load(&a.scene)?;
-    if !(360.0..=830.0).contains(&a.wavelength) {
+    let wavelength = a.wavelength.or(scene.render.wavelength_nm).unwrap_or(550.0);
+    if !(360.0..=830.0).contains(&wavelength) {
         return Err(dusk::CliError::input(format!(
-            "--wavelength {}: must be between 360 and 830 nm",
-            a.wavelength
+            "--wavelength {wavelength}: must be between 360 and 830 nm"
         )));
     }
     if !a.azimuth.is_finite() {
@@ -214,10 +337,7 @@ fn run_probe(a: ProbeArgs) -> Result<(), dusk::CliError> {
             a.elevation
         )));
     }
-    if a.samples == 0 {
-        return Err(dusk::CliError::input("--samples 0: must be at least 1".to_string()));
-    }
-    let r = dusk::probe::probe(&scene, a.elevation, a.azimuth, a.wavelength, a.samples);
+    let r = dusk::probe::probe(&scene, a.elevation, a.azimuth, wavelength, a.samples);
     if a.json {
         println!("{}", serde_json::to_string_pretty(&r).expect("probe result serialises"));
     } else {
@@ -249,14 +369,24 @@ fn study_setup(s: &StudyArgs) -> Result<(Scene, Vec<dusk::distance::DistanceSamp
     if let Some(h) = s.height {
         a.set.push(format!("camera.height={h}"));
     }
-    Ok((load(&a)?, samplers))
+    let scene = load(&a)?;
+    // Everything about the inputs and the output directory is checked before any work.
+    if let Some(r) = &s.reference {
+        dusk::study::reference_image::read_reference(&scene, r).map_err(dusk::CliError::input)?;
+    }
+    Ok((scene, samplers))
+}
+
+/// Creates the study's output directory and checks that files can be written into it.
+fn prepare_dir(dir: &std::path::Path) -> Result<(), dusk::CliError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| dusk::CliError::input(format!("--out {}: cannot create the directory: {e}", dir.display())))?;
+    check_writable(&dir.join("summary.json")).map_err(dusk::CliError::input)
 }
 
 fn run_converge(a: ConvergeArgs) -> Result<(), dusk::CliError> {
-    if a.max_spp == 0 {
-        return Err(dusk::CliError::input("--max-spp 0: must be at least 1".to_string()));
-    }
     let (scene, samplers) = study_setup(&a.study)?;
+    prepare_dir(&a.out)?;
     let s = dusk::study::converge::converge(&scene, &samplers, a.max_spp, &a.out, a.study.reference.as_deref())
         .map_err(dusk::CliError::failure)?;
     println!(
@@ -289,13 +419,8 @@ fn run_converge(a: ConvergeArgs) -> Result<(), dusk::CliError> {
 }
 
 fn run_compare(a: CompareArgs) -> Result<(), dusk::CliError> {
-    if a.seconds.is_nan() || a.seconds <= 0.0 {
-        return Err(dusk::CliError::input(format!(
-            "--seconds {}: must be positive",
-            a.seconds
-        )));
-    }
     let (scene, samplers) = study_setup(&a.study)?;
+    prepare_dir(&a.out)?;
     let entries = dusk::study::compare::compare(&scene, &samplers, a.seconds, &a.out, a.study.reference.as_deref())
         .map_err(dusk::CliError::failure)?;
     for e in &entries {
@@ -318,8 +443,19 @@ fn run_tonemap(a: TonemapArgs) -> Result<(), dusk::CliError> {
             a.exposure_ev
         )));
     }
-    let (w, h, rgb) = dusk::film::exr_io::read_exr_rgb(&a.input).map_err(dusk::CliError::input)?;
     let out = a.out.clone().unwrap_or_else(|| a.input.with_extension("png"));
+    // tonemap writes a PNG: never over its input, nor under an EXR's name.
+    let same = out == a.input
+        || matches!((out.canonicalize(), a.input.canonicalize()), (Ok(x), Ok(y)) if x == y);
+    if same || out.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
+        return Err(dusk::CliError::input(format!(
+            "--out {}: tonemap writes a PNG; name a .png file other than the input {}",
+            out.display(),
+            a.input.display()
+        )));
+    }
+    check_writable(&out).map_err(dusk::CliError::input)?;
+    let (w, h, rgb) = dusk::film::exr_io::read_exr_rgb(&a.input).map_err(dusk::CliError::input)?;
     dusk::film::tonemap::write_tonemapped_png(&out, w, h, &rgb, a.exposure_ev).map_err(dusk::CliError::failure)?;
     println!(
         "wrote {} ({w}x{h}, exposure {:+} EV from automatic)",

@@ -40,6 +40,17 @@ macro_rules! named_enum {
     };
 }
 
+/// A value as written in a message: numbers too large or too small to read in positional
+/// notation (f64's `Display` writes `1e308` with 309 digits) in scientific notation, anything
+/// else as it is.
+pub fn shown(value: impl std::fmt::Display) -> String {
+    let s = value.to_string();
+    match s.parse::<f64>() {
+        Ok(x) if x.is_finite() && x != 0.0 && (x.abs() >= 1e16 || x.abs() < 1e-6) => format!("{x:e}"),
+        _ => s,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use crate::distance::DistanceSamplerKind;

@@ -81,14 +81,16 @@ fn bad_input_is_reported_and_writes_nothing() {
         ),
         (
             vec!["render", "--set", "planet.radius_m=-1"],
-            vec!["planet.radius_m", "-1", "positive"],
+            vec!["planet.radius_m", "-1", "between 1000 m and 1e9 m"],
         ),
         (
             vec!["render", "--set", "star.elevation_deg=95"],
             vec!["star.elevation_deg", "95", "between -90 and 90"],
         ),
-        (vec!["render", "--spp", "0"], vec!["render.spp", "0", "at least 1"]),
-        (vec!["render", "--width", "0"], vec!["camera.width", "0", "at least 1"]),
+        (vec!["render", "--spp", "0"], vec!["--spp", "'0'", "from 1 to 16777216"]),
+        (vec!["render", "--set", "render.spp=0"], vec!["render.spp", "0", "1 to 2^24"]),
+        (vec!["render", "--width", "0"], vec!["--width", "'0'", "from 1 to 65536"]),
+        (vec!["render", "--set", "camera.width=0"], vec!["camera.width", "0", "1 to 65536"]),
         (
             vec!["render", "--set", "camera.altitude_m=-5"],
             vec!["camera.altitude_m", "-5", "above the ground"],
@@ -295,7 +297,14 @@ fn multiple_scattering_and_probe_are_identical_for_any_thread_count() {
 fn oversized_images_and_nan_directions_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("big");
-    for (w, h) in [("65536", "65536"), ("1000000000", "1"), ("4294967295", "4294967295")] {
+    // (width, height, what the message names): the pixel budget, the flag's range, the film's
+    // memory budget (2^28 pixels of a multiple-scattering film with its layers and 2^24 spp).
+    for (w, h, wants) in [
+        ("65536", "65536", ["camera.width × camera.height", "4294967296", "at most 2^28"]),
+        ("1000000000", "1", ["--width", "1000000000", "from 1 to 65536"]),
+        ("4294967295", "4294967295", ["--width", "4294967295", "from 1 to 65536"]),
+        ("16384", "16384", ["camera.width", "GiB", "allowed"]),
+    ] {
         let o = dusk(&[
             "render",
             "scenes/fig5.toml",
@@ -304,16 +313,17 @@ fn oversized_images_and_nan_directions_are_refused() {
             "--height",
             h,
             "--spp",
-            "1",
+            "16777216",
+            "--integrator",
+            "multiple",
             "--out",
             out.to_str().unwrap(),
         ]);
         let e = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{w}x{h}: {e}");
-        assert!(
-            e.contains("camera.width") && e.contains("GiB") && e.contains("allowed"),
-            "{e}"
-        );
+        for want in wants {
+            assert!(e.contains(want), "{w}x{h}: {e:?} lacks {want:?}");
+        }
         assert_eq!(e.trim().lines().count(), 1, "{e}");
         assert!(files_in(dir.path()).is_empty());
     }

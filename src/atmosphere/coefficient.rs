@@ -68,7 +68,7 @@ impl SpectralCoefficient {
             if ok {
                 Ok(())
             } else {
-                Err(format!("{key} = {value}: {allowed}"))
+                Err(format!("{key} = {}: {allowed}", crate::names::shown(value)))
             }
         };
         match *self {

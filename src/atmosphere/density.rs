@@ -61,13 +61,22 @@ fn check(ok: bool, key: &str, value: f64, allowed: &str) -> Result<(), String> {
     if ok {
         Ok(())
     } else {
-        Err(format!("{key} = {value}: {allowed}"))
+        Err(format!("{key} = {}: {allowed}", crate::names::shown(value)))
     }
 }
 
 /// A finite altitude (m).
+/// The largest altitude (m, either sign) a layer bound may name: far beyond any atmosphere,
+/// and small enough that squared radii stay exact enough in f64 (`1e160` overflowed them).
+pub const MAX_LAYER_ALTITUDE_M: f64 = 1e9;
+
 fn finite_altitude(key: &str, value: f64) -> Result<(), String> {
-    check(value.is_finite(), key, value, "must be a finite altitude in metres")
+    check(
+        value.abs() <= MAX_LAYER_ALTITUDE_M,
+        key,
+        value,
+        "must be a finite altitude in metres, within ±1e9 m",
+    )
 }
 
 impl DensityProfile {
@@ -99,17 +108,18 @@ impl DensityProfile {
                     "must be a positive finite number of metres",
                 )?;
                 finite_altitude("reference_altitude_m", reference_altitude_m)?;
+                // Left out, a bound is ±inf (no bound); written, it is a finite altitude.
                 check(
-                    bottom_altitude_m < f64::INFINITY,
+                    bottom_altitude_m == f64::NEG_INFINITY || bottom_altitude_m.abs() <= MAX_LAYER_ALTITUDE_M,
                     "bottom_altitude_m",
                     bottom_altitude_m,
-                    "must be a finite altitude in metres (leave it out for no lower bound)",
+                    "must be a finite altitude in metres, within ±1e9 m (leave it out for no lower bound)",
                 )?;
                 check(
-                    top_altitude_m > f64::NEG_INFINITY,
+                    top_altitude_m == f64::INFINITY || top_altitude_m.abs() <= MAX_LAYER_ALTITUDE_M,
                     "top_altitude_m",
                     top_altitude_m,
-                    "must be a finite altitude in metres (leave it out for no upper bound)",
+                    "must be a finite altitude in metres, within ±1e9 m (leave it out for no upper bound)",
                 )?;
                 check(
                     top_altitude_m > bottom_altitude_m,

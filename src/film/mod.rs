@@ -131,11 +131,12 @@ impl Film {
     }
 
     /// Bytes a film of `spp` samples per pixel and its output images take per pixel: the sums
-    /// of a render of `[0, spp)` (one node per binary digit of `spp`, see [`sums`]), the
+    /// of a render of `[0, spp)` at their peak while it runs in passes (the nodes before and
+    /// after the pass, [`sums::peak_pass_nodes`]), the
     /// resolved statistics of the total and, if `layered`, of the three layers; the EXR's float
     /// channels and the PNG's bytes.
     pub fn bytes_per_pixel(layered: bool, spp: u32) -> u64 {
-        Self::bytes_per_pixel_with_nodes(layered, spp.count_ones().max(1) as u64)
+        Self::bytes_per_pixel_with_nodes(layered, sums::peak_pass_nodes(spp))
     }
 
     /// [`Film::bytes_per_pixel`] for sums of `nodes` tree nodes (a partial render's range).

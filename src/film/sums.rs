@@ -272,6 +272,35 @@ impl SampleSums {
     }
 }
 
+/// The sample ranges of a render's passes: `[0, 1)`, `[1, 2)`, `[2, 4)`, … doubling up to
+/// `g`, the largest power of two ≤ spp/8, then steps of `g` (the last one cut at `spp`). Each
+/// pass is one node of the summation tree (aligned, a power of two long), so passes cost
+/// nothing in exactness (see [`crate::render::render`]), the first images come quickly, and an interrupted render has at most
+/// about an eighth of its time to lose.
+pub fn pass_ranges(spp: u32) -> Vec<(u32, u32)> {
+    let g = 1u32 << (31 - (spp / 8).max(1).leading_zeros());
+    let mut out = Vec::new();
+    let mut b = 0u32;
+    while b < spp {
+        let len = if b == 0 { 1 } else { b.min(g) };
+        let e = b.saturating_add(len).min(spp);
+        out.push((b, e));
+        b = e;
+    }
+    out
+}
+
+/// The most tree nodes a pixel holds at once while a render of `spp` samples runs in the passes
+/// of [`pass_ranges`]: the film's nodes before a pass and after it are both alive while the
+/// pass runs.
+pub fn peak_pass_nodes(spp: u32) -> u64 {
+    pass_ranges(spp)
+        .iter()
+        .map(|&(a, b)| (decomposition(0, a as u64).len() + decomposition(0, b as u64).len()) as u64)
+        .max()
+        .unwrap_or(1)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -390,5 +419,27 @@ mod tests {
         assert_eq!(m.values, stack_of(0, 48).values);
         assert_eq!(m.ranges(), vec![(0, 48)]);
         assert_eq!(m.samples(), 48);
+    }
+
+    #[test]
+    fn passes_cover_the_samples_in_single_tree_nodes() {
+        for spp in [1u32, 2, 3, 7, 8, 9, 64, 100, 256, 1000, 1 << 20, (1 << 24) - 1, 1 << 24] {
+            let p = pass_ranges(spp);
+            assert_eq!(p[0], (0, 1), "{spp}: the first pass is one sample");
+            assert_eq!(p.last().unwrap().1, spp);
+            for w in p.windows(2) {
+                assert_eq!(w[0].1, w[1].0, "{spp}: passes are contiguous");
+            }
+            // Every pass but a last cut one is exactly one node; a cut one is few.
+            for &(a, b) in &p[..p.len() - 1] {
+                assert_eq!(decomposition(a as u64, b as u64).len(), 1, "{spp}: pass {a}..{b}");
+            }
+            // Doubling to g = 2^⌊log2(spp/8)⌋ (so 8g ≤ spp < 16g), then fewer than 16 steps of g.
+            let g = (spp / 8).max(1).ilog2();
+            assert!(p.len() as u32 <= g + 1 + 16, "{spp}: {} passes", p.len());
+            assert!(peak_pass_nodes(spp) <= 2 * 32, "{spp}");
+        }
+        // Few nodes at a time: the film's memory estimate counts this.
+        assert_eq!(peak_pass_nodes(256), 4);
     }
 }

@@ -38,14 +38,53 @@ pub struct PhaseSample {
 }
 
 /// The phase functions dusk supports; the TOML names them by `type`.
+///
+/// Read through [`PhaseTable`]: serde's internally tagged enums accept any extra key next to
+/// a variant without fields (`{ type = "rayleigh", g = 0.9 }`), which must be an error.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+#[serde(tag = "type", rename_all = "kebab-case", try_from = "PhaseTable")]
 pub enum PhaseFunction {
     Isotropic,
     Rayleigh,
     HenyeyGreenstein { g: f64 },
     CornetteShanks { g: f64 },
     Liu { g: f64 },
+}
+
+/// A phase function as written in a scene: its `type` and the parameters present.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhaseTable {
+    #[serde(rename = "type")]
+    kind: String,
+    g: Option<f64>,
+}
+
+impl TryFrom<PhaseTable> for PhaseFunction {
+    type Error = String;
+    fn try_from(t: PhaseTable) -> Result<Self, String> {
+        const ALLOWED: &str = "isotropic, rayleigh, henyey-greenstein, cornette-shanks, liu";
+        let with_g = |make: fn(f64) -> PhaseFunction| {
+            t.g.map(make)
+                .ok_or_else(|| format!("phase type \"{}\" needs the key g (the asymmetry parameter)", t.kind))
+        };
+        let without_g = |f: PhaseFunction| match t.g {
+            None => Ok(f),
+            Some(g) => Err(format!(
+                "phase type \"{}\" takes no parameters, but g = {g} was given (henyey-greenstein, \
+                 cornette-shanks and liu take g)",
+                t.kind
+            )),
+        };
+        match t.kind.as_str() {
+            "isotropic" => without_g(PhaseFunction::Isotropic),
+            "rayleigh" => without_g(PhaseFunction::Rayleigh),
+            "henyey-greenstein" => with_g(|g| PhaseFunction::HenyeyGreenstein { g }),
+            "cornette-shanks" => with_g(|g| PhaseFunction::CornetteShanks { g }),
+            "liu" => with_g(|g| PhaseFunction::Liu { g }),
+            other => Err(format!("unknown phase type \"{other}\" (allowed are {ALLOWED})")),
+        }
+    }
 }
 
 impl PhaseFunction {

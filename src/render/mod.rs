@@ -7,6 +7,7 @@
 pub mod parts;
 
 use crate::film::exr_io::write_exr;
+pub use crate::film::sums::pass_ranges;
 use crate::film::sums::{SumStack, VALUES_LAYERED, decomposition, push_node};
 use crate::film::tonemap::write_tonemapped_png;
 use crate::film::{Film, sample_to_rgb};
@@ -21,7 +22,10 @@ use std::path::{Path, PathBuf};
 /// `first`. Calling it for consecutive ranges gives the same image as one call for the whole
 /// range; a film started at `first > 0` holds a part of a render, for [`crate::film::partial`].
 /// The progress bar counts rows.
-pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, progress: Option<&ProgressBar>) {
+///
+/// When an interruption is requested ([`crate::interrupt`]) the pass is abandoned: `film` is
+/// left as it was and `false` returned; otherwise `true`.
+pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, progress: Option<&ProgressBar>) -> bool {
     let camera = &scene.camera;
     let (w, h) = camera.resolution();
     assert_eq!((w, h), (film.width, film.height), "film and camera sizes differ");
@@ -45,6 +49,7 @@ pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, prog
 
     // Each row: every pixel continues its decomposition one sample at a time.
     let film_ref = &*film;
+    let abandoned = std::sync::atomic::AtomicBool::new(false);
     values
         .par_chunks_mut((w as usize * stride).max(1))
         .enumerate()
@@ -53,6 +58,10 @@ pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, prog
             |stack, (y, row)| {
                 let y = y as u32;
                 for x in 0..w {
+                    if crate::interrupt::requested().is_some() {
+                        abandoned.store(true, std::sync::atomic::Ordering::Relaxed);
+                        return;
+                    }
                     let index = y as usize * w as usize + x as usize;
                     stack.load(&old_nodes, film_ref.sums.pixel(index));
                     for s in first..end {
@@ -85,9 +94,13 @@ pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, prog
                 }
             },
         );
+    if abandoned.into_inner() {
+        return false;
+    }
     film.sums.nodes = nodes;
     film.sums.values = values;
     film.resolve();
+    true
 }
 
 /// Writes one sample's value and its square into slot `slot` (0: total, 1–3: layers) of `v`.
@@ -105,10 +118,21 @@ pub fn progress_len(_width: u32, height: u32) -> u64 {
     height as u64
 }
 
-/// Renders the scene at its `render.spp`.
+/// Renders the scene at its `render.spp`, in the passes of [`pass_ranges`]. When an
+/// interruption is requested the current pass is abandoned and the film holds the passes
+/// done (`film.sums.samples()` of them per pixel; none if the first pass was not done). The
+/// progress bar counts rows of every pass.
 pub fn render(scene: &Scene, progress: Option<&ProgressBar>) -> Film {
     let mut film = scene.film();
-    render_samples(scene, &mut film, 0, scene.render.spp, progress);
+    let passes = pass_ranges(scene.render.spp);
+    if let Some(p) = progress {
+        p.set_length(progress_len(scene.camera.width, scene.camera.height) * passes.len() as u64);
+    }
+    for (first, end) in passes {
+        if !render_samples(scene, &mut film, first, end, progress) {
+            break;
+        }
+    }
     film
 }
 
@@ -162,8 +186,11 @@ pub fn write_images_with(
     exposure_ev: f64,
 ) -> Result<(PathBuf, PathBuf), String> {
     let (exr, png) = output_paths(out);
+    // Both or neither: a failure on the PNG leaves the previous EXR in place.
+    let batch = crate::output::Batch::begin();
     write_exr(film, &exr, metadata)?;
     write_tonemapped_png(&png, film.width, film.height, &film.rgb(), exposure_ev)?;
+    batch.commit()?;
     Ok((exr, png))
 }
 

@@ -241,11 +241,21 @@ impl Default for RenderSection {
     }
 }
 
+/// Limits of the scene schema, each far beyond any sensible scene, so that sizes, counts
+/// and f64 geometry stay well inside their types.
+pub const MIN_PLANET_RADIUS_M: f64 = 1e3;
+pub const MAX_PLANET_RADIUS_M: f64 = 1e9;
+pub const MAX_TOP_ALTITUDE_M: f64 = 1e7;
+pub const MAX_CAMERA_ALTITUDE_M: f64 = 1e9;
+pub const MAX_IMAGE_SIDE: u32 = 1 << 16;
+pub const MAX_PIXELS: u64 = 1 << 28;
+pub const MAX_SPP: u32 = 1 << 24;
+
 fn check(ok: bool, key: &str, value: impl std::fmt::Display, allowed: &str) -> Result<(), String> {
     if ok {
         Ok(())
     } else {
-        Err(format!("{key} = {value}: {allowed}"))
+        Err(format!("{key} = {}: {allowed}", crate::names::shown(value)))
     }
 }
 
@@ -270,10 +280,10 @@ impl SceneFile {
     pub fn validate(&self) -> Result<(), String> {
         let p = &self.planet;
         check(
-            p.radius_m > 0.0 && p.radius_m.is_finite(),
+            (MIN_PLANET_RADIUS_M..=MAX_PLANET_RADIUS_M).contains(&p.radius_m),
             "planet.radius_m",
             p.radius_m,
-            "must be a positive number of metres",
+            "must be between 1000 m and 1e9 m (positions are f64 relative to the planet's centre)",
         )?;
         check(
             p.lowest_elevation_m <= 0.0 && p.lowest_elevation_m > -p.radius_m,
@@ -303,10 +313,10 @@ impl SceneFile {
         let a = &self.atmosphere;
         let top = self.top_altitude_m();
         check(
-            top > 0.0 && top.is_finite(),
+            top > 0.0 && top <= MAX_TOP_ALTITUDE_M,
             "atmosphere.top_altitude_m",
             top,
-            "must be a positive number of metres",
+            "must be a positive number of metres, at most 1e7 m",
         )?;
         check(
             !a.constituent.is_empty() || a.preset.is_some(),
@@ -342,13 +352,30 @@ impl SceneFile {
         }
         let c = &self.camera;
         check(
-            c.altitude_m > 0.0 && c.altitude_m.is_finite(),
+            c.altitude_m > 0.0 && c.altitude_m <= MAX_CAMERA_ALTITUDE_M,
             "camera.altitude_m",
             c.altitude_m,
-            "must be above the ground (> 0 m)",
+            "must be above the ground (> 0 m) and at most 1e9 m",
         )?;
-        check(c.width > 0, "camera.width", c.width, "must be at least 1 pixel")?;
-        check(c.height > 0, "camera.height", c.height, "must be at least 1 pixel")?;
+        check(
+            (1..=MAX_IMAGE_SIDE).contains(&c.width),
+            "camera.width",
+            c.width,
+            "must be 1 to 65536 pixels",
+        )?;
+        check(
+            (1..=MAX_IMAGE_SIDE).contains(&c.height),
+            "camera.height",
+            c.height,
+            "must be 1 to 65536 pixels",
+        )?;
+        let pixels = c.width as u64 * c.height as u64;
+        check(
+            pixels <= MAX_PIXELS,
+            "camera.width × camera.height",
+            format!("{} × {} = {pixels}", c.width, c.height),
+            "must be at most 2^28 = 268435456 pixels",
+        )?;
         check(
             c.fov_deg > 0.0 && c.fov_deg < 180.0,
             "camera.fov_deg",
@@ -368,7 +395,12 @@ impl SceneFile {
             "must be a finite number of degrees",
         )?;
         let r = &self.render;
-        check(r.spp > 0, "render.spp", r.spp, "must be at least 1")?;
+        check(
+            (1..=MAX_SPP).contains(&r.spp),
+            "render.spp",
+            r.spp,
+            "must be 1 to 2^24 = 16777216 samples per pixel",
+        )?;
         if let Some(l) = r.wavelength_nm {
             check(
                 (360.0..=830.0).contains(&l),

@@ -10,6 +10,7 @@ pub mod preset;
 pub use file::*;
 pub use overrides::apply_override;
 
+use crate::atmosphere::chapman::CHAPMAN_MIN_Z;
 use crate::atmosphere::{Atmosphere, Constituent};
 use crate::camera::{Camera, Projection};
 use crate::distance::DistanceSamplerKind;
@@ -97,11 +98,7 @@ impl Scene {
     pub fn load(path: Option<&Path>, overrides: &[String]) -> Result<Scene, SceneError> {
         let (source, text) = match path {
             None => (DEFAULT_SCENE_NAME.to_string(), DEFAULT_SCENE.to_string()),
-            Some(p) => {
-                let text = std::fs::read_to_string(p)
-                    .map_err(|e| SceneError(format!("{}: cannot read the scene file: {e}", p.display())))?;
-                (p.display().to_string(), text)
-            }
+            Some(p) => (p.display().to_string(), read_scene_file(p)?),
         };
         Scene::from_str(&source, &text, overrides)
     }
@@ -298,6 +295,36 @@ impl Scene {
             .with_layers(self.integrator.has_layers())
     }
 
+    /// What the user should know about this scene that is not an error, one line each: today,
+    /// exponential layers whose `(planet radius + reference altitude) / scale height` is below
+    /// [`CHAPMAN_MIN_Z`], where optical depths are integrated numerically instead of by the
+    /// Chapman function — correct, but renders about 30–40× slower (small planets: Mars, Titan).
+    pub fn warnings(&self) -> Vec<String> {
+        let atm = &self.world.atmosphere;
+        atm.constituents
+            .iter()
+            .enumerate()
+            .filter_map(|(i, c)| match c.profile {
+                crate::atmosphere::DensityProfile::Exponential {
+                    scale_height_m,
+                    reference_altitude_m,
+                    ..
+                } => {
+                    let z = (atm.planet_radius + reference_altitude_m) / scale_height_m;
+                    (z < CHAPMAN_MIN_Z).then(|| {
+                        format!(
+                            "constituent {i} ({}): (planet radius + reference altitude) / scale height = {z:.0}, below \
+                             {CHAPMAN_MIN_Z}: its optical depths are integrated numerically instead of by the Chapman \
+                             function — exact, but renders are about 30–40× slower",
+                            c.name
+                        )
+                    })
+                }
+                _ => None,
+            })
+            .collect()
+    }
+
     /// The first (today: only) light, for reports and the reference.
     pub fn star(&self) -> &Light {
         &self.world.lights()[0]
@@ -313,6 +340,31 @@ impl Scene {
     pub fn view_direction(&self, elevation_deg: f64, azimuth_deg: f64) -> DVec3 {
         crate::light::star::direction_from_elevation_azimuth(elevation_deg, self.file.star.azimuth_deg + azimuth_deg)
     }
+}
+
+/// The largest scene file read (bytes): scenes are a few kilobytes; this stops `/dev/zero` or a
+/// wrong multi-gigabyte file from being read into memory.
+pub const MAX_SCENE_FILE_BYTES: u64 = 1 << 20;
+
+/// A scene file's text, read with a size cap; errors name the file.
+fn read_scene_file(p: &Path) -> Result<String, SceneError> {
+    use std::io::Read;
+    let err = |e: String| SceneError(format!("{}: cannot read the scene file: {e}", p.display()));
+    if p.is_dir() {
+        return Err(err("it is a directory".into()));
+    }
+    let file = std::fs::File::open(p).map_err(|e| err(e.to_string()))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_SCENE_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| err(e.to_string()))?;
+    if bytes.len() as u64 > MAX_SCENE_FILE_BYTES {
+        return Err(err(format!(
+            "larger than {} MiB; a scene file is TOML text of a few kilobytes",
+            MAX_SCENE_FILE_BYTES >> 20
+        )));
+    }
+    String::from_utf8(bytes).map_err(|e| err(format!("not UTF-8 text ({e})")))
 }
 
 /// The dotted path (list entries by index, as in `--set`) and value of the first float in the

@@ -59,6 +59,8 @@ pub fn compare(
     reference: Option<&Path>,
 ) -> Result<Vec<CompareEntry>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    // Every file of the study (the cached reference included) lands together, or none does.
+    let batch = crate::output::Batch::begin();
     // A long-render reference (multiple scattering) gets about four budgets' worth of samples.
     let long_spp = {
         let mut probe = scene.film();
@@ -121,5 +123,6 @@ pub fn compare(
     }
     svg.push_str("</svg>");
     svg_to_png(&svg, &dir.join("compare.png"))?;
+    batch.commit()?;
     Ok(entries)
 }

@@ -100,6 +100,8 @@ pub fn converge(
     reference: Option<&Path>,
 ) -> Result<ConvergenceSummary, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    // Every file of the study (the cached reference included) lands together, or none does.
+    let batch = crate::output::Batch::begin();
     let t0 = Instant::now();
     let (reference_img, computed) = load_or_compute(scene, dir, reference, 8 * max_spp)?;
     let reference_seconds = if computed { t0.elapsed().as_secs_f64() } else { 0.0 };
@@ -222,6 +224,7 @@ pub fn converge(
         &dir.join("summary.json"),
         &serde_json::to_string_pretty(&summary).expect("summary serialises"),
     )?;
+    batch.commit()?;
     Ok(summary)
 }
 

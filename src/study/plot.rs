@@ -153,13 +153,7 @@ pub fn svg_to_png(svg: &str, path: &std::path::Path) -> Result<(), String> {
 
 /// Writes a text file atomically (temporary name, then rename).
 pub fn write_text(path: &std::path::Path, text: &str) -> Result<(), String> {
-    let tmp = crate::film::png_io::temporary_path(path);
-    std::fs::write(&tmp, text)
-        .and_then(|_| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            format!("cannot write {}: {e}", path.display())
-        })
+    crate::output::write_atomically(path, |tmp| std::fs::write(tmp, text).map_err(|e| e.to_string()))
 }
 
 #[cfg(test)]

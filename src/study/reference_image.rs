@@ -10,7 +10,7 @@
 //! disk). Computed once per scene and cached as `reference.exr` in the study directory, keyed
 //! by the physical part of the scene.
 
-use super::super::film::exr_io::{read_exr_channels, read_exr_metadata, write_exr};
+use super::super::film::exr_io::{read_exr_metadata, read_exr_rgb, write_exr};
 use crate::film::{Film, PixelStats};
 use crate::integrator::reference::{DiskRule, reference_single_spectrum};
 use crate::math::quadrature::gauss_legendre;
@@ -97,6 +97,24 @@ pub fn long_render(scene: &Scene, spp: u32) -> Vec<[f64; 3]> {
 }
 
 /// Loads the reference from `explicit` (any EXR of the right size with R, G, B), or from
+/// A reference image for `scene` from an EXR's `R`, `G`, `B` channels; the error (one line,
+/// naming the file) says why it cannot serve: unreadable, not an EXR, channels missing, or a
+/// size other than the scene's — the same pixel count in another shape included.
+pub fn read_reference(scene: &Scene, path: &Path) -> Result<Vec<[f64; 3]>, String> {
+    let (w, h) = scene.camera.resolution();
+    if path.is_dir() {
+        return Err(format!("--reference {}: is a directory, not an EXR file", path.display()));
+    }
+    let (rw, rh, rgb) = read_exr_rgb(path).map_err(|e| format!("--reference: {e}"))?;
+    if (rw, rh) != (w, h) {
+        return Err(format!(
+            "--reference {}: the image is {rw}x{rh}, the scene renders {w}x{h} (camera.width, camera.height)",
+            path.display()
+        ));
+    }
+    Ok(rgb)
+}
+
 /// `dir/reference.exr` if its key matches, or computes and caches it there.
 ///
 /// Multiple-scattering scenes have no quadrature reference: theirs is a long render
@@ -109,19 +127,7 @@ pub fn load_or_compute(
     long_render_spp: u32,
 ) -> Result<(Vec<[f64; 3]>, bool), String> {
     let (w, h) = scene.camera.resolution();
-    let read = |p: &Path| -> Result<Vec<[f64; 3]>, String> {
-        let ch = read_exr_channels(p, &["R", "G", "B"])?;
-        if ch[0].len() != scene.camera.pixel_count() {
-            return Err(format!(
-                "{}: reference has {} pixels, the scene renders {w}x{h}",
-                p.display(),
-                ch[0].len()
-            ));
-        }
-        Ok((0..ch[0].len())
-            .map(|i| [ch[0][i] as f64, ch[1][i] as f64, ch[2][i] as f64])
-            .collect())
-    };
+    let read = |p: &Path| read_reference(scene, p);
     if let Some(p) = explicit {
         return Ok((read(p)?, false));
     }
