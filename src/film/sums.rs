@@ -440,6 +440,7 @@ mod tests {
             assert!(peak_pass_nodes(spp) <= 2 * 32, "{spp}");
         }
         // Few nodes at a time: the film's memory estimate counts this.
-        assert_eq!(peak_pass_nodes(256), 4);
+        // 256 spp: during the pass 192..224, the nodes of 0..192 (2) and of 0..224 (3).
+        assert_eq!(peak_pass_nodes(256), 5);
     }
 }
