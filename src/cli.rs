@@ -81,7 +81,10 @@ fn parse_depth(s: &str) -> Result<u32, String> {
     bounded(s, 1, u32::MAX as u64, "the depth").map(|v| v as u32)
 }
 fn parse_seconds(s: &str) -> Result<f64, String> {
-    let v: f64 = s.trim().parse().map_err(|_| format!("a number of seconds, in (0, {MAX_SECONDS}]"))?;
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("a number of seconds, in (0, {MAX_SECONDS}]"))?;
     if v > 0.0 && v <= MAX_SECONDS {
         Ok(v)
     } else {

@@ -8,8 +8,8 @@ use cli::{
     Cli, Command, CompareArgs, ConvergeArgs, MergeArgs, ProbeArgs, RenderArgs, SceneArgs, StudyArgs, TonemapArgs,
 };
 use dusk::film::Film;
-use dusk::output::check_writable;
 use dusk::film::sums::decomposition;
+use dusk::output::check_writable;
 use dusk::render::parts::{describe_ranges, part_range, render_part, write_part};
 use dusk::render::{multiply_scattered_share, output_paths, progress_len, render, write_images};
 use dusk::scene::Scene;
@@ -101,7 +101,11 @@ fn check_out(out: &std::path::Path) -> Result<(), dusk::CliError> {
     if s.is_empty() || s.ends_with('/') || out.is_dir() || out.file_name().is_none() {
         return Err(dusk::CliError::input(format!(
             "--out {s}: names a directory; give a file path without extension, e.g. {}dusk",
-            if s.ends_with('/') || s.is_empty() { s.to_string() } else { format!("{s}/") }
+            if s.ends_with('/') || s.is_empty() {
+                s.to_string()
+            } else {
+                format!("{s}/")
+            }
         )));
     }
     Ok(())
@@ -194,7 +198,8 @@ fn run_render(a: RenderArgs) -> Result<(), dusk::CliError> {
         let partial = scene.with_seed_and_spp(scene.render.seed, done);
         let mut meta = dusk::render::image_metadata(&partial, seconds);
         meta.push(("interrupted", format!("{name} after {done} of {spp} spp")));
-        dusk::render::write_images_with(&film, &out, &meta, scene.render.exposure_ev).map_err(dusk::CliError::failure)?;
+        dusk::render::write_images_with(&film, &out, &meta, scene.render.exposure_ev)
+            .map_err(dusk::CliError::failure)?;
         return Err(dusk::CliError {
             message: format!(
                 "{name}: interrupted after {done} of {spp} spp ({seconds:.2} s); wrote {} and {} with the {done} spp done",
@@ -445,8 +450,7 @@ fn run_tonemap(a: TonemapArgs) -> Result<(), dusk::CliError> {
     }
     let out = a.out.clone().unwrap_or_else(|| a.input.with_extension("png"));
     // tonemap writes a PNG: never over its input, nor under an EXR's name.
-    let same = out == a.input
-        || matches!((out.canonicalize(), a.input.canonicalize()), (Ok(x), Ok(y)) if x == y);
+    let same = out == a.input || matches!((out.canonicalize(), a.input.canonicalize()), (Ok(x), Ok(y)) if x == y);
     if same || out.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
         return Err(dusk::CliError::input(format!(
             "--out {}: tonemap writes a PNG; name a .png file other than the input {}",

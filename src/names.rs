@@ -46,7 +46,7 @@ macro_rules! named_enum {
 pub fn shown(value: impl std::fmt::Display) -> String {
     let s = value.to_string();
     match s.parse::<f64>() {
-        Ok(x) if x.is_finite() && x != 0.0 && (x.abs() >= 1e16 || x.abs() < 1e-6) => format!("{x:e}"),
+        Ok(x) if x.is_finite() && x != 0.0 && (x.abs() >= 1e10 || x.abs() < 1e-6) => format!("{x:e}"),
         _ => s,
     }
 }

@@ -208,10 +208,18 @@ mod tests {
         {
             let _batch = Batch::begin();
             put(&a, "new a").unwrap();
-            assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a", "renamed before the commit");
+            assert_eq!(
+                std::fs::read_to_string(&a).unwrap(),
+                "old a",
+                "renamed before the commit"
+            );
         }
         assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a");
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "a temporary was left");
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            2,
+            "a temporary was left"
+        );
 
         // A failing second write: the first is discarded with it.
         {

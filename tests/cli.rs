@@ -88,9 +88,18 @@ fn bad_input_is_reported_and_writes_nothing() {
             vec!["star.elevation_deg", "95", "between -90 and 90"],
         ),
         (vec!["render", "--spp", "0"], vec!["--spp", "'0'", "from 1 to 16777216"]),
-        (vec!["render", "--set", "render.spp=0"], vec!["render.spp", "0", "1 to 2^24"]),
-        (vec!["render", "--width", "0"], vec!["--width", "'0'", "from 1 to 65536"]),
-        (vec!["render", "--set", "camera.width=0"], vec!["camera.width", "0", "1 to 65536"]),
+        (
+            vec!["render", "--set", "render.spp=0"],
+            vec!["render.spp", "0", "1 to 2^24"],
+        ),
+        (
+            vec!["render", "--width", "0"],
+            vec!["--width", "'0'", "from 1 to 65536"],
+        ),
+        (
+            vec!["render", "--set", "camera.width=0"],
+            vec!["camera.width", "0", "1 to 65536"],
+        ),
         (
             vec!["render", "--set", "camera.altitude_m=-5"],
             vec!["camera.altitude_m", "-5", "above the ground"],
@@ -300,7 +309,11 @@ fn oversized_images_and_nan_directions_are_refused() {
     // (width, height, what the message names): the pixel budget, the flag's range, the film's
     // memory budget (2^28 pixels of a multiple-scattering film with its layers and 2^24 spp).
     for (w, h, wants) in [
-        ("65536", "65536", ["camera.width × camera.height", "4294967296", "at most 2^28"]),
+        (
+            "65536",
+            "65536",
+            ["camera.width × camera.height", "4294967296", "at most 2^28"],
+        ),
         ("1000000000", "1", ["--width", "1000000000", "from 1 to 65536"]),
         ("4294967295", "4294967295", ["--width", "4294967295", "from 1 to 65536"]),
         ("16384", "16384", ["camera.width", "GiB", "allowed"]),

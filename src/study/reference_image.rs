@@ -103,7 +103,10 @@ pub fn long_render(scene: &Scene, spp: u32) -> Vec<[f64; 3]> {
 pub fn read_reference(scene: &Scene, path: &Path) -> Result<Vec<[f64; 3]>, String> {
     let (w, h) = scene.camera.resolution();
     if path.is_dir() {
-        return Err(format!("--reference {}: is a directory, not an EXR file", path.display()));
+        return Err(format!(
+            "--reference {}: is a directory, not an EXR file",
+            path.display()
+        ));
     }
     let (rw, rh, rgb) = read_exr_rgb(path).map_err(|e| format!("--reference: {e}"))?;
     if (rw, rh) != (w, h) {
