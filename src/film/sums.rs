@@ -275,7 +275,7 @@ impl SampleSums {
 /// The sample ranges of a render's passes: `[0, 1)`, `[1, 2)`, `[2, 4)`, … doubling up to
 /// `g`, the largest power of two ≤ spp/8, then steps of `g` (the last one cut at `spp`). Each
 /// pass is one node of the summation tree (aligned, a power of two long), so passes cost
-/// nothing in exactness (see [`crate::render::render`]), the first images come quickly, and an interrupted render has at most
+/// nothing in exactness (the render loop runs them), the first images come quickly, and an interrupted render has at most
 /// about an eighth of its time to lose.
 pub fn pass_ranges(spp: u32) -> Vec<(u32, u32)> {
     let g = 1u32 << (31 - (spp / 8).max(1).leading_zeros());

@@ -26,13 +26,13 @@ fn overrides_change_values_and_are_validated() {
 #[test]
 fn bad_input_names_file_key_value_and_range() {
     let cases: [(&str, &[&str]); 7] = [
-        ("planet.radius_m=-5.0", &["planet.radius_m", "-5", "positive"]),
+        ("planet.radius_m=-5.0", &["planet.radius_m", "-5", "between 1000 m and 1e9 m"]),
         (
             "camera.altitude_m=-10.0",
             &["camera.altitude_m", "-10", "above the ground"],
         ),
-        ("render.spp=0", &["render.spp", "0", "at least 1"]),
-        ("camera.width=0", &["camera.width", "at least 1"]),
+        ("render.spp=0", &["render.spp", "0", "1 to 2^24"]),
+        ("camera.width=0", &["camera.width", "1 to 65536"]),
         ("planet.colour=3", &["unknown field", "colour"]),
         ("star.elevation_deg=\"low\"", &["elevation_deg", "invalid type"]),
         (
