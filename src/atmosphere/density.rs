@@ -188,6 +188,19 @@ impl DensityProfile {
         }
     }
 
+    /// The altitudes (m) where the profile or its slope jumps or peaks: the finite layer
+    /// bounds and a tent's peak. Between consecutive breakpoints the density is smooth in
+    /// altitude (and, along a ray, between the crossings of their spheres and the periapsis),
+    /// so a quadrature that splits there first cannot step over a thin layer.
+    pub fn breakpoints(&self) -> impl Iterator<Item = f64> {
+        let (lo, hi) = self.altitude_range();
+        let peak = match *self {
+            DensityProfile::Tent { peak_altitude_m, .. } => peak_altitude_m,
+            _ => f64::NAN,
+        };
+        [lo, peak, hi].into_iter().filter(|h| h.is_finite())
+    }
+
     /// Relative density at altitude `h` (m); layers are half-open, `[bottom, top)`, so stacked
     /// layers do not count their shared boundary twice.
     #[inline]
@@ -357,6 +370,24 @@ mod tests {
         // Vertical through the whole tent: its integral, 15 km.
         let v = tent.column(R, 1.0, 100_000.0, R);
         assert!((v - 15_000.0).abs() < 1e-6, "{v}");
+    }
+
+    #[test]
+    fn breakpoints_are_the_finite_bounds_and_the_peak() {
+        let tent = DensityProfile::Tent {
+            bottom_altitude_m: 10.0,
+            peak_altitude_m: 25.0,
+            top_altitude_m: 40.0,
+        };
+        assert_eq!(tent.breakpoints().collect::<Vec<_>>(), [10.0, 25.0, 40.0]);
+        assert_eq!(DensityProfile::exponential(8000.0).breakpoints().count(), 0);
+        let capped = DensityProfile::Exponential {
+            scale_height_m: 8000.0,
+            reference_altitude_m: 0.0,
+            bottom_altitude_m: f64::NEG_INFINITY,
+            top_altitude_m: 5.0,
+        };
+        assert_eq!(capped.breakpoints().collect::<Vec<_>>(), [5.0]);
     }
 
     #[test]

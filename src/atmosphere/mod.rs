@@ -106,6 +106,24 @@ impl Atmosphere {
         c
     }
 
+    /// The radii (m, ascending, distinct) where some constituent's density or its slope jumps
+    /// or peaks ([`DensityProfile::breakpoints`]), and the top of the atmosphere: the spheres a
+    /// quadrature along a ray must split at (with the ray's periapsis) so that each piece sees
+    /// every constituent either everywhere or nowhere.
+    pub fn breakpoint_radii(&self) -> Vec<f64> {
+        let mut r: Vec<f64> = self
+            .constituents
+            .iter()
+            .flat_map(|c| c.profile.breakpoints())
+            .map(|h| self.planet_radius + h)
+            .filter(|&r| r > 0.0 && r < self.top_radius)
+            .chain(std::iter::once(self.top_radius))
+            .collect();
+        r.sort_by(f64::total_cmp);
+        r.dedup();
+        r
+    }
+
     /// Relative densities of every constituent at radius `r`.
     #[inline]
     pub fn densities(&self, r: f64) -> Columns {

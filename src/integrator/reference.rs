@@ -5,13 +5,20 @@
 //! with the *exact* shadow (cylinder of the planet's own radius behind the terminator plane,
 //! which is the planet's shadow under parallel light), and the now smooth integrand
 //! `T(l1, t) Σ σ_s,c p_c T_star E` is integrated over each by adaptive Gauss-Kronrod with
-//! relative tolerance 1e-7. The disk rule is Gauss-Legendre in `(θ/θs)²` (area-uniform radius)
+//! relative tolerance 1e-7. Before adapting, each lit interval is split wherever the integrand
+//! has a kink or a jump a first 15-point rule could step over ([`kinks`]): where the ray
+//! crosses a sphere of a constituent's layer bound or peak (and at its periapsis), and where
+//! the star ray's closest approach passes such a sphere. A layer thinner than the rule's node
+//! spacing (1 km at 40 km over a 60 km vertical ray) then starts a piece of its own instead of
+//! being missed with an error indicator of zero. The disk rule is Gauss-Legendre in `(θ/θs)²` (area-uniform radius)
 //! times the trapezoid rule in azimuth, exact for smooth integrands to high order; a point-star
 //! option uses the disk centre alone.
 
 use crate::distance::shadow::lit_intervals;
 use crate::light::Light;
-use crate::math::quadrature::{gauss_legendre, integrate_many};
+use crate::math::cylinder::{CylinderHit, intersect_cylinder};
+use crate::math::quadrature::{gauss_legendre, integrate_many_pieces};
+use crate::math::sphere::radius_crossings;
 use crate::math::{DVec3, Ray};
 use crate::sampling::warp::direction_about;
 use crate::world::World;
@@ -89,6 +96,7 @@ pub fn reference_single_spectrum(world: &World, light: &Light, ray: &Ray, lambda
     let sigma_t = coef(&|c, l| c.scattering.map_or(0.0, |s| s.eval(l)) + c.absorption.map_or(0.0, |a| a.eval(l)));
     let (r0, mu0) = ray.origin_radius_mu();
     let (r1, mu1) = crate::math::ray::radius_mu(r0, mu0, iv.t0);
+    let radii = atm.breakpoint_radii();
     for (omega, weight) in disk_directions(light, rule) {
         let mu = omega.dot(ray.dir);
         let phase: Vec<Vec<f64>> = atm
@@ -112,12 +120,51 @@ pub fn reference_single_spectrum(world: &World, light: &Light, ray: &Ray, lambda
             }
         };
         let lit = lit_intervals(ray, iv.t0, iv.t1, omega, world.ground.exact_shadow_radius());
-        for &(a, b) in &lit.intervals[..lit.count] {
-            let v = integrate_many(integrand, n, a, b, 1e-7, 0.0);
-            for i in 0..n {
-                total[i] += weight * v[i];
-            }
+        let pieces = split_at_kinks(&lit.intervals[..lit.count], &kinks(ray, omega, &radii));
+        let v = integrate_many_pieces(integrand, n, &pieces, 1e-7, 0.0);
+        for i in 0..n {
+            total[i] += weight * v[i];
         }
     }
     total
+}
+
+/// The `t` along `ray` (unsorted, any sign) where the single-scattering integrand for star
+/// direction `omega` may have a kink or a jump, given the atmosphere's breakpoint radii
+/// ([`crate::atmosphere::Atmosphere::breakpoint_radii`]):
+/// * the crossings of each sphere and the periapsis: a constituent's density (and so the
+///   camera column's slope) jumps or kinks there;
+/// * the crossings of the cylinder of each radius about `omega`: there the star ray's closest
+///   approach passes that sphere, where the star column (the path length through a shell, say)
+///   has a square-root kink. (Where the closest approach lies behind the point the crossing is
+///   harmless: a split in a smooth stretch.)
+///
+/// The shadow's ends are the lit intervals' own ends.
+fn kinks(ray: &Ray, omega: DVec3, radii: &[f64]) -> Vec<f64> {
+    let (r0, mu0) = ray.origin_radius_mu();
+    let mut out = Vec::with_capacity(4 * radii.len() + 1);
+    radius_crossings(r0, mu0, radii, f64::NEG_INFINITY, f64::INFINITY, &mut out);
+    for &r in radii {
+        if let CylinderHit::Span(a, b) = intersect_cylinder(ray, omega, r) {
+            out.extend([a, b]);
+        }
+    }
+    out
+}
+
+/// The intervals cut at every point of `cuts` strictly inside one of them.
+fn split_at_kinks(intervals: &[(f64, f64)], cuts: &[f64]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for &(a, b) in intervals {
+        let mut inner: Vec<f64> = cuts.iter().copied().filter(|&t| t > a && t < b).collect();
+        inner.sort_by(f64::total_cmp);
+        let mut start = a;
+        for t in inner.into_iter().chain(std::iter::once(b)) {
+            if t > start {
+                out.push((start, t));
+                start = t;
+            }
+        }
+    }
+    out
 }

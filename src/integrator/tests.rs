@@ -649,3 +649,309 @@ fn star_directed_with_two_stars_agrees_with_the_baseline() {
         "star-directed {b:e} ± {sb:e}, baseline {a:e} ± {sa:e} (t = {t:.2})"
     );
 }
+
+/// Issue 14, item 1: the audit's thin layers in `scenes/fig5.toml` (its only constituent's
+/// density replaced by a constant layer), probed as `dusk probe` does (elevation 10°, towards
+/// the star, 550 nm): the reference is non-zero and within 4σ of Monte Carlo, with 4σ at most
+/// 1 % of it. Before the reference split at layer bounds, the 40–41 km layer gave 0, the
+/// 38–41 km layer half its value, and the 20–21 km layer 12 % too little.
+#[test]
+fn reference_sees_thin_constant_layers() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fig5.toml");
+    for (bottom, top, n) in [
+        (40_000.0, 41_000.0, 20_000),
+        (38_000.0, 41_000.0, 20_000),
+        (20_000.0, 21_000.0, 1_000_000),
+    ] {
+        let layer = format!(
+            "atmosphere.constituent.0.density={{type=\"constant\", bottom_altitude_m={bottom:.1}, top_altitude_m={top:.1}}}"
+        );
+        let s = Scene::load(Some(&path), &[layer]).unwrap();
+        let p = crate::probe::probe(&s, 10.0, 0.0, 550.0, n);
+        let r = p.reference.unwrap();
+        eprintln!(
+            "layer {bottom}–{top} m: reference {r:.6e}, Monte Carlo {:.6e} ± {:.1e}",
+            p.radiance, p.stderr
+        );
+        assert!(
+            r > 0.0 && (r - p.radiance).abs() <= 4.0 * p.stderr && 4.0 * p.stderr <= 0.01 * r,
+            "layer {bottom}–{top} m: reference {r:e}, Monte Carlo {:e} ± {:e}",
+            p.radiance,
+            p.stderr
+        );
+    }
+}
+
+/// Thin layers against a brute-force quadrature written independently of the reference's
+/// splitting: every place where the integrand may jump or kink is found here by its own
+/// formulas (sphere and cylinder crossings by the textbook quadratic, the terminator plane,
+/// periapses), the shadow is tested point by point, and each smooth piece gets composite
+/// 8-point Gauss-Legendre, for the camera column (accumulated), the scattering integral and
+/// the star column from every node.
+mod thin_layers {
+    use super::*;
+    use crate::atmosphere::{Atmosphere, Constituent, DensityProfile, SpectralCoefficient};
+    use crate::math::quadrature::gauss_legendre;
+    use crate::phase::PhaseFunction;
+    use proptest::prelude::*;
+
+    const LAMBDA: f64 = 550.0;
+
+    /// Roots `t` of `|o + t d| = r` (textbook form; `c` factored to keep its precision).
+    fn sphere_roots(o: DVec3, d: DVec3, r: f64) -> Option<(f64, f64)> {
+        let b = o.dot(d);
+        let c = (o.length() - r) * (o.length() + r);
+        let disc = b * b - c;
+        (disc >= 0.0).then(|| (-b - disc.sqrt(), -b + disc.sqrt()))
+    }
+
+    /// Roots `t` of `|(o + t d) × w| = r` (the cylinder of radius `r` about `w`).
+    fn cylinder_roots(o: DVec3, d: DVec3, w: DVec3, r: f64) -> Option<(f64, f64)> {
+        let (ow, dw) = (o.dot(w), d.dot(w));
+        let a = 1.0 - dw * dw;
+        if a < 1e-20 {
+            return None;
+        }
+        let b = o.dot(d) - ow * dw;
+        let c = o.length_squared() - ow * ow - r * r;
+        let disc = b * b - a * c;
+        (disc >= 0.0).then(|| ((-b - disc.sqrt()) / a, (-b + disc.sqrt()) / a))
+    }
+
+    /// `Σ_c σ_t,c ρ_c` and `Σ_c σ_s,c ρ_c p_c(mu)` at `x`.
+    fn coefficients_at(atm: &Atmosphere, x: DVec3, mu: f64) -> (f64, f64) {
+        let r = x.length();
+        if r > atm.top_radius {
+            return (0.0, 0.0);
+        }
+        let (mut st, mut ss) = (0.0, 0.0);
+        for c in &atm.constituents {
+            let rho = c.profile.density(r - atm.planet_radius);
+            let s = c.scattering.map_or(0.0, |k| k.eval(LAMBDA));
+            st += rho * (s + c.absorption.map_or(0.0, |k| k.eval(LAMBDA)));
+            ss += rho * s * c.phase.eval_at(mu, LAMBDA);
+        }
+        (st, ss)
+    }
+
+    /// Composite `m`-piece 8-point Gauss-Legendre of `f` over each piece between the sorted
+    /// `cuts` in `[a, b]`; calls `f(start of the sub-piece, t, weight)` at every node, in order.
+    fn for_nodes(a: f64, b: f64, cuts: &mut Vec<f64>, m: usize, mut f: impl FnMut(f64, f64, f64)) {
+        cuts.retain(|&t| t > a && t < b);
+        cuts.push(a);
+        cuts.push(b);
+        cuts.sort_by(f64::total_cmp);
+        let (x, w) = gauss_legendre(8);
+        for win in cuts.windows(2) {
+            let h = (win[1] - win[0]) / m as f64;
+            for k in 0..m {
+                let lo = win[0] + k as f64 * h;
+                for i in 0..8 {
+                    f(lo, lo + 0.5 * h * (x[i] + 1.0), 0.5 * h * w[i]);
+                }
+            }
+        }
+    }
+
+    /// `∫ σ_t ds` over `[a, b]` along `o + s d`, smooth there: 8-point Gauss-Legendre.
+    fn gl_column(atm: &Atmosphere, o: DVec3, d: DVec3, a: f64, b: f64) -> f64 {
+        let (x, w) = gauss_legendre(8);
+        (0..8)
+            .map(|i| 0.5 * (b - a) * w[i] * coefficients_at(atm, o + d * (a + 0.5 * (b - a) * (x[i] + 1.0)), 0.0).0)
+            .sum()
+    }
+
+    /// The single-scattering radiance per unit irradiance along `-ray.dir` for the point star
+    /// in direction `w`, by brute force; `radii` are the spheres where densities jump or kink
+    /// and `m` the number of Gauss-Legendre pieces between cuts.
+    pub(super) fn brute_force(atm: &Atmosphere, ground_r: f64, ray: &Ray, w: DVec3, radii: &[f64], m: usize) -> f64 {
+        let (o, d) = (ray.origin, ray.dir);
+        let Some((_, t_top)) = sphere_roots(o, d, atm.top_radius) else {
+            return 0.0;
+        };
+        let t1 = match sphere_roots(o, d, ground_r) {
+            Some((g, _)) if g > 0.0 => g.min(t_top),
+            _ => t_top,
+        };
+        let t0 = sphere_roots(o, d, atm.top_radius).unwrap().0.max(0.0);
+        if t1 <= t0 {
+            return 0.0;
+        }
+        // Everywhere the integrand may jump or kink along the camera ray.
+        let mut cuts = vec![-o.dot(d), -o.dot(w) / d.dot(w)];
+        for &r in radii.iter().chain([ground_r].iter()) {
+            for (a, b) in [sphere_roots(o, d, r), cylinder_roots(o, d, w, r)]
+                .into_iter()
+                .flatten()
+            {
+                cuts.extend([a, b]);
+            }
+        }
+        let mu = w.dot(d);
+        let (mut total, mut piece_start, mut tau_at_piece_start) = (0.0, t0, 0.0);
+        for_nodes(t0, t1, &mut cuts, m, |lo, t, wt| {
+            // The camera column to the node: the completed sub-pieces, then [lo, t].
+            if lo != piece_start {
+                tau_at_piece_start += gl_column(atm, o, d, piece_start, lo);
+                piece_start = lo;
+            }
+            let tau_cam = tau_at_piece_start + gl_column(atm, o, d, lo, t);
+            let x = o + d * t;
+            // In the planet's shadow: behind the terminator plane, inside the cylinder.
+            if x.dot(w) < 0.0 && x.cross(w).length() < ground_r {
+                return;
+            }
+            let (_, ss) = coefficients_at(atm, x, mu);
+            if ss == 0.0 {
+                return;
+            }
+            let s_top = sphere_roots(x, w, atm.top_radius).map_or(0.0, |r| r.1.max(0.0));
+            let mut star_cuts = vec![-x.dot(w)];
+            for &r in radii {
+                if let Some((a, b)) = sphere_roots(x, w, r) {
+                    star_cuts.extend([a, b]);
+                }
+            }
+            let mut tau_star = 0.0;
+            for_nodes(0.0, s_top, &mut star_cuts, m / 2, |_, s, ws| {
+                tau_star += ws * coefficients_at(atm, x + w * s, 0.0).0;
+            });
+            total += wt * ss * (-(tau_cam + tau_star)).exp();
+        });
+        total
+    }
+
+    /// The world of `s` with its atmosphere replaced by `constituents` and the top at 100 km.
+    fn world_with(s: &Scene, constituents: Vec<Constituent>) -> World {
+        let atm = Atmosphere {
+            planet_radius: s.world.atmosphere.planet_radius,
+            top_radius: s.world.atmosphere.planet_radius + 100_000.0,
+            constituents,
+        };
+        atm.validate().unwrap();
+        World::new(atm, s.world.ground, s.world.lights().to_vec()).unwrap()
+    }
+
+    /// A thin layer: kind 0 constant, 1 tent (peak at `shape` of the way up), 2 exponential
+    /// (scale height `shape × 20` km, so that both the Chapman columns and their quadrature
+    /// fallback above 12.7 km are exercised; reference density at the bottom).
+    pub(super) fn layer(kind: usize, bottom: f64, thickness: f64, shape: f64) -> DensityProfile {
+        let top = bottom + thickness;
+        match kind {
+            0 => DensityProfile::Constant {
+                bottom_altitude_m: bottom,
+                top_altitude_m: top,
+            },
+            1 => DensityProfile::Tent {
+                bottom_altitude_m: bottom,
+                peak_altitude_m: bottom + shape * thickness,
+                top_altitude_m: top,
+            },
+            _ => DensityProfile::Exponential {
+                scale_height_m: shape * 20_000.0,
+                reference_altitude_m: bottom,
+                bottom_altitude_m: bottom,
+                top_altitude_m: top,
+            },
+        }
+    }
+
+    /// Lines of sight `(camera altitude, view elevation, azimuth from the star)`: from the
+    /// ground at several elevations, and through the limb from 400 km.
+    const VIEWS: [(f64, f64, f64); 6] = [
+        (1.0, 3.0, 0.0),
+        (1.0, 10.0, 90.0),
+        (1.0, 30.0, 180.0),
+        (1.0, 90.0, 0.0),
+        (400_000.0, -19.5, 90.0),
+        (400_000.0, -19.0, 0.0),
+    ];
+    const STARS: [f64; 4] = [30.0, 2.0, -3.0, -5.711];
+
+    /// The reference and the brute force for one case, and the breakpoint radii used.
+    pub(super) fn case(
+        kind: usize,
+        bottom: f64,
+        thickness: f64,
+        shape: f64,
+        tau: f64,
+        background: bool,
+        view: usize,
+        star: usize,
+        m: usize,
+    ) -> (f64, f64) {
+        let (alt, el, az) = VIEWS[view];
+        let s = line_scene(STARS[star], alt, &[]);
+        let profile = layer(kind, bottom, thickness, shape);
+        // Scattering σ such that the layer's vertical optical depth from its densest point
+        // would be about `tau`; a little absorption too.
+        let mut constituents = vec![Constituent {
+            name: "thin".into(),
+            profile,
+            scattering: Some(SpectralCoefficient::Angstrom {
+                coefficient_per_m: tau / thickness,
+                reference_nm: 550.0,
+                exponent: 0.0,
+            }),
+            absorption: Some(SpectralCoefficient::Angstrom {
+                coefficient_per_m: 0.1 * tau / thickness,
+                reference_nm: 550.0,
+                exponent: 0.0,
+            }),
+            phase: PhaseFunction::HenyeyGreenstein { g: 0.6 },
+        }];
+        if background {
+            constituents.push(s.world.atmosphere.constituents[0].clone());
+        }
+        let world = world_with(&s, constituents);
+        let ray = line_ray(&s, el, az);
+        let w = world.lights()[0].direction();
+        let pr = world.atmosphere.planet_radius;
+        let mut radii: Vec<f64> = vec![pr + bottom, pr + bottom + thickness];
+        if kind == 1 {
+            radii.push(pr + bottom + shape * thickness);
+        }
+        let r = reference_single(&world, &ray, LAMBDA, DiskRule::Point);
+        let b = brute_force(
+            &world.atmosphere,
+            world.ground.exact_shadow_radius(),
+            &ray,
+            w,
+            &radii,
+            m,
+        );
+        (r, b)
+    }
+
+    /// The brute force has converged: doubling its pieces changes it by far less than the
+    /// 1e-4 asserted (1.2e-6 at most, measured; the square-root kinks converge as h^1.5).
+    #[test]
+    fn brute_force_has_converged() {
+        for (kind, view, star) in [(0, 0, 3), (1, 4, 2), (2, 5, 3), (0, 1, 1)] {
+            let (_, a) = case(kind, 30_000.0, 700.0, 0.3, 0.5, true, view, star, 32);
+            let (_, b) = case(kind, 30_000.0, 700.0, 0.3, 0.5, true, view, star, 64);
+            assert!((a - b).abs() <= 1e-5 * b, "{kind} {view} {star}: {a:e} vs {b:e}");
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// The reference matches the brute force to 1e-4 for random thin layers (100 m to
+        /// 5 km thick, anywhere up to 100 km), alone or over the Rayleigh background.
+        #[test]
+        fn reference_matches_brute_force_for_thin_layers(
+            kind in 0usize..3, top in 100.0f64..100_000.0, thick in 100.0f64..5000.0,
+            shape in 0.05f64..0.95, tau in 0.01f64..1.0, background in proptest::bool::ANY,
+            view in 0usize..VIEWS.len(), star in 0usize..STARS.len(),
+        ) {
+            let thickness = thick.min(top);
+            let bottom = top - thickness;
+            let (r, b) = case(kind, bottom, thickness, shape, tau, background, view, star, 32);
+            eprintln!("thin layer {kind} {bottom:.0}+{thickness:.0} m, view {view}, star {star}: relative error {:.2e}", (r - b) / b);
+            prop_assert!(
+                (r - b).abs() <= 1e-4 * b + 1e-15,
+                "reference {r:e}, brute force {b:e} (relative {:e})", (r - b) / b
+            );
+        }
+    }
+}

@@ -120,15 +120,30 @@ pub fn integrate(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, rel_tol: f64, ab
 /// piece's error over the component's running total) until every component meets `rel_tol`
 /// (or `abs_tol`), or 2000 pieces.
 pub fn integrate_many(
-    mut f: impl FnMut(f64, &mut [f64]),
+    f: impl FnMut(f64, &mut [f64]),
     n: usize,
     a: f64,
     b: f64,
     rel_tol: f64,
     abs_tol: f64,
 ) -> Vec<f64> {
+    integrate_many_pieces(f, n, &[(a, b)], rel_tol, abs_tol)
+}
+
+/// [`integrate_many`] over the union of `pieces` (disjoint intervals `(a, b)`, `a ≤ b`), each
+/// a starting piece of the adaptive bisection: the caller puts the integrand's kinks and jumps
+/// at piece ends, so that no first 15-point rule steps over a feature narrower than its node
+/// spacing (a thin layer the rule never samples has an error indicator of zero). The tolerance
+/// applies to the sum over all pieces; the piece limit is `2000 + pieces.len()`.
+pub fn integrate_many_pieces(
+    mut f: impl FnMut(f64, &mut [f64]),
+    n: usize,
+    pieces: &[(f64, f64)],
+    rel_tol: f64,
+    abs_tol: f64,
+) -> Vec<f64> {
     let mut total = vec![0.0; n];
-    if b == a || n == 0 {
+    if n == 0 {
         return total;
     }
     let mut buf = vec![0.0; n];
@@ -156,8 +171,18 @@ pub fn integrate_many(
         let err = (0..n).map(|i| ((k[i] - g[i]) * h).abs()).collect();
         (k.iter().map(|v| v * h).collect(), err)
     };
-    let (v, e) = rule(a, b, &mut buf);
-    let mut pieces = vec![(a, b, v, e)];
+    let max_pieces = 2000 + pieces.len();
+    let mut pieces: Vec<(f64, f64, Vec<f64>, Vec<f64>)> = pieces
+        .iter()
+        .filter(|&&(a, b)| b > a)
+        .map(|&(a, b)| {
+            let (v, e) = rule(a, b, &mut buf);
+            (a, b, v, e)
+        })
+        .collect();
+    if pieces.is_empty() {
+        return total;
+    }
     loop {
         for t in total.iter_mut() {
             *t = 0.0;
@@ -178,7 +203,7 @@ pub fn integrate_many(
                     / abs_tol.max(rel_tol * total[i].abs()).max(f64::MIN_POSITIVE)
             })
             .fold(0.0, f64::max);
-        if worst <= 1.0 || pieces.len() >= 2000 {
+        if worst <= 1.0 || pieces.len() >= max_pieces {
             return total;
         }
         let (k, _) = pieces

@@ -39,6 +39,24 @@ pub fn intersect_sphere(ray: &super::Ray, radius: f64) -> Option<(f64, f64)> {
     intersect_sphere_r_mu(r0, mu0, radius)
 }
 
+/// Appends to `out` every `t` strictly inside `(t0, t1)` where the ray from radius `r0` with
+/// zenith cosine `mu0` crosses (or touches) one of the spheres of `radii`, and its periapsis
+/// `t = −r0 μ0` (where the radius is least) if inside: between consecutive such points the
+/// radius is monotone and stays inside one shell, so any function of altitude that is smooth
+/// within each shell is smooth along the ray. Roots from [`intersect_sphere_r_mu`] (stable).
+pub fn radius_crossings(r0: f64, mu0: f64, radii: &[f64], t0: f64, t1: f64, out: &mut Vec<f64>) {
+    let inside = |t: f64| t > t0 && t < t1;
+    let tp = -r0 * mu0;
+    if inside(tp) {
+        out.push(tp);
+    }
+    for &r in radii {
+        if let Some((a, b)) = intersect_sphere_r_mu(r0, mu0, r) {
+            out.extend([a, b].into_iter().filter(|&t| inside(t)));
+        }
+    }
+}
+
 /// The parts of `[t0, t1]` along which the ray's radius lies in `[r_lo, r_hi]`: at most two
 /// intervals (a ray can leave a shell inwards and come back). `r_lo` may be 0 and `r_hi` may be
 /// infinite. Returns the count and the intervals.
