@@ -6,11 +6,12 @@
 //! which is the planet's shadow under parallel light), and the now smooth integrand
 //! `T(l1, t) Σ σ_s,c p_c T_star E` is integrated over each by adaptive Gauss-Kronrod with
 //! relative tolerance 1e-7. Before adapting, each lit interval is split wherever the integrand
-//! has a kink or a jump a first 15-point rule could step over ([`kinks`]): where the ray
+//! has a kink or a jump that a first 15-point rule could step over (`kinks`): where the ray
 //! crosses a sphere of a constituent's layer bound or peak (and at its periapsis), and where
 //! the star ray's closest approach passes such a sphere. A layer thinner than the rule's node
-//! spacing (1 km at 40 km over a 60 km vertical ray) then starts a piece of its own instead of
-//! being missed with an error indicator of zero. The disk rule is Gauss-Legendre in `(θ/θs)²` (area-uniform radius)
+//! spacing (a 1 km layer at 40 km seen 10° up) then starts a piece of its own instead of being
+//! missed with an error indicator of zero (the reference was 0 there, against 8.985e-3 by
+//! Monte Carlo). The disk rule is Gauss-Legendre in `(θ/θs)²` (area-uniform radius)
 //! times the trapezoid rule in azimuth, exact for smooth integrands to high order; a point-star
 //! option uses the disk centre alone.
 

@@ -868,7 +868,9 @@ mod thin_layers {
     ];
     const STARS: [f64; 4] = [30.0, 2.0, -3.0, -5.711];
 
-    /// The reference and the brute force for one case, and the breakpoint radii used.
+    /// The reference and the brute force for one case (the proptest's parameters, flat, as
+    /// proptest draws them).
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn case(
         kind: usize,
         bottom: f64,

@@ -171,6 +171,10 @@ pub fn integrate_many_pieces(
         let err = (0..n).map(|i| ((k[i] - g[i]) * h).abs()).collect();
         (k.iter().map(|v| v * h).collect(), err)
     };
+    debug_assert!(
+        pieces.iter().all(|p| p.0.is_finite() && p.1.is_finite()),
+        "non-finite quadrature piece in {pieces:?}"
+    );
     let max_pieces = 2000 + pieces.len();
     let mut pieces: Vec<(f64, f64, Vec<f64>, Vec<f64>)> = pieces
         .iter()
