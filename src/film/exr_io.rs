@@ -54,9 +54,55 @@ pub fn write_exr(film: &Film, path: &Path, metadata: &[(&str, String)]) -> std::
     super::png_io::write_atomically(path, |tmp| image.write().to_file(tmp).map_err(|e| e.to_string()))
 }
 
+/// The largest ratio of decoded sample bytes to file bytes [`check_decoded_size`] accepts:
+/// above every lossless and lossy codec of OpenEXR (ZIP and PXR24 reach about 1400:1 on
+/// constant data, RLE 64:1).
+pub const MAX_COMPRESSION_RATIO: u64 = 2048;
+
+/// Checks, from the headers alone, that the samples an EXR file declares (every layer's full
+/// size times its channels) could be decoded from a file of its length at
+/// [`MAX_COMPRESSION_RATIO`] (at least 1 MiB, at most the film memory budget). The `exr` crate
+/// allocates each channel's buffer from the header before it reads any pixel, so without this
+/// a damaged or hostile header of a few bytes claiming 2³⁰ pixels would take gigabytes.
+pub fn check_decoded_size(path: &Path) -> std::result::Result<(), String> {
+    let name = path.display();
+    let len = std::fs::metadata(path)
+        .map_err(|e| format!("cannot read {name}: {e}"))?
+        .len();
+    let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| format!("cannot read {name}: {e}"))?;
+    let mut bytes: u64 = 0;
+    for h in &meta.headers {
+        let pixels = (h.layer_size.0 as u64).saturating_mul(h.layer_size.1 as u64);
+        for c in &h.channels.list {
+            let per_sample = match c.sample_type {
+                SampleType::F16 => 2,
+                SampleType::F32 | SampleType::U32 => 4,
+            };
+            bytes = bytes.saturating_add(pixels.saturating_mul(per_sample));
+        }
+    }
+    let limit = len
+        .saturating_mul(MAX_COMPRESSION_RATIO)
+        .max(1 << 20)
+        .min(super::FILM_MEMORY_BUDGET);
+    if bytes > limit {
+        return Err(format!(
+            "cannot read {name}: its headers declare {bytes} bytes of samples, more than a file of {len} bytes can \
+             hold (at most {limit}); the file is damaged or not an image dusk can read"
+        ));
+    }
+    Ok(())
+}
+
+/// [`read_all_flat_layers_from_file`] after [`check_decoded_size`].
+fn read_flat(path: &Path) -> std::result::Result<exr::image::FlatImage, String> {
+    check_decoded_size(path)?;
+    read_all_flat_layers_from_file(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
+}
+
 /// Reads the named float channels of the first layer of an EXR file (row-major).
 pub fn read_exr_channels(path: &Path, names: &[&str]) -> std::result::Result<Vec<Vec<f32>>, String> {
-    let image = read_all_flat_layers_from_file(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let image = read_flat(path)?;
     let layer = image.layer_data.first().ok_or("no layer")?;
     names
         .iter()
@@ -74,7 +120,7 @@ pub fn read_exr_channels(path: &Path, names: &[&str]) -> std::result::Result<Vec
 
 /// Reads an EXR's size and its `R, G, B` channels as linear pixels (row-major).
 pub fn read_exr_rgb(path: &Path) -> std::result::Result<(u32, u32, Vec<[f64; 3]>), String> {
-    let image = read_all_flat_layers_from_file(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let image = read_flat(path)?;
     let layer = image
         .layer_data
         .first()
@@ -82,6 +128,13 @@ pub fn read_exr_rgb(path: &Path) -> std::result::Result<(u32, u32, Vec<[f64; 3]>
     let (w, h) = (layer.size.width(), layer.size.height());
     let ch = read_exr_channels(path, &["R", "G", "B"])
         .map_err(|e| format!("{}: {e} (dusk reads the R, G and B channels)", path.display()))?;
+    // A subsampled channel holds fewer samples than the image has pixels.
+    if ch.iter().any(|c| c.len() != w * h) {
+        return Err(format!(
+            "{}: the R, G and B channels must each hold one sample per pixel ({w}x{h}); subsampled channels are not read",
+            path.display()
+        ));
+    }
     let rgb = (0..w * h)
         .map(|i| [ch[0][i] as f64, ch[1][i] as f64, ch[2][i] as f64])
         .collect();
@@ -107,7 +160,7 @@ pub fn read_exr_metadata(path: &Path) -> std::result::Result<Vec<(String, String
 
 /// Reads every float channel of the first layer of an EXR file, `(name, values)` sorted by name.
 pub fn read_exr_all_channels(path: &Path) -> std::result::Result<Vec<(String, Vec<f32>)>, String> {
-    let image = read_all_flat_layers_from_file(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let image = read_flat(path)?;
     let layer = image
         .layer_data
         .first()

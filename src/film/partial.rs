@@ -102,6 +102,7 @@ impl Partial {
 /// Reads a partial file; any other EXR, or a damaged one, is an error naming the file.
 pub fn read_partial_exr(path: &Path) -> std::result::Result<Partial, String> {
     let name = path.display();
+    super::exr_io::check_decoded_size(path)?;
     let image =
         read_all_flat_layers_from_file(path).map_err(|e| format!("{name}: cannot read it as an EXR file: {e}"))?;
     let first = image
@@ -172,6 +173,14 @@ pub fn read_partial_exr(path: &Path) -> std::result::Result<Partial, String> {
                 }
             };
             let (hi, lo) = (word("hi")?, word("lo")?);
+            if hi.len() != pixels || lo.len() != pixels {
+                return Err(format!(
+                    "{name}: channel {}.hi/.lo holds {} and {} samples, not one per pixel ({w}x{h})",
+                    value_name(j),
+                    hi.len(),
+                    lo.len()
+                ));
+            }
             for i in 0..pixels {
                 values[i * stride + n * k + j] = f64::from_bits((hi[i] as u64) << 32 | lo[i] as u64);
             }

@@ -96,6 +96,23 @@ pub fn long_render(scene: &Scene, spp: u32) -> Vec<[f64; 3]> {
     crate::render::render(&s, None).rgb()
 }
 
+/// Reads a reference image (`--reference`, or the cached `reference.exr`): the `R, G, B`
+/// channels of the first layer of any EXR, which must hold `w × h` pixels each.
+pub fn read_reference_exr(p: &Path, w: u32, h: u32) -> Result<Vec<[f64; 3]>, String> {
+    let ch = read_exr_channels(p, &["R", "G", "B"])?;
+    let pixels = w as usize * h as usize;
+    if let Some(c) = ch.iter().find(|c| c.len() != pixels) {
+        return Err(format!(
+            "{}: reference has {} pixels, the scene renders {w}x{h}",
+            p.display(),
+            c.len()
+        ));
+    }
+    Ok((0..pixels)
+        .map(|i| [ch[0][i] as f64, ch[1][i] as f64, ch[2][i] as f64])
+        .collect())
+}
+
 /// Loads the reference from `explicit` (any EXR of the right size with R, G, B), or from
 /// `dir/reference.exr` if its key matches, or computes and caches it there.
 ///
@@ -109,19 +126,7 @@ pub fn load_or_compute(
     long_render_spp: u32,
 ) -> Result<(Vec<[f64; 3]>, bool), String> {
     let (w, h) = scene.camera.resolution();
-    let read = |p: &Path| -> Result<Vec<[f64; 3]>, String> {
-        let ch = read_exr_channels(p, &["R", "G", "B"])?;
-        if ch[0].len() != scene.camera.pixel_count() {
-            return Err(format!(
-                "{}: reference has {} pixels, the scene renders {w}x{h}",
-                p.display(),
-                ch[0].len()
-            ));
-        }
-        Ok((0..ch[0].len())
-            .map(|i| [ch[0][i] as f64, ch[1][i] as f64, ch[2][i] as f64])
-            .collect())
-    };
+    let read = |p: &Path| read_reference_exr(p, w, h);
     if let Some(p) = explicit {
         return Ok((read(p)?, false));
     }
