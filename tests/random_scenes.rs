@@ -374,3 +374,36 @@ fn five_thousand_random_valid_scenes() {
 fn five_thousand_more_random_valid_scenes() {
     run(5_000, 4);
 }
+
+/// Found by the slow suite: behind a dense limb the star's transmittance at the hero
+/// wavelength was subnormal, so the product sampler's piece weight times σ_t underflowed to a
+/// zero hero pdf for a distance it had drawn (a debug assertion; an infinite weight in a release
+/// build with hero weighting).
+#[test]
+fn subnormal_star_transmittance_in_the_product_sampler() {
+    let toml = "[planet]\nradius_m = 22779777.162393074\nlowest_elevation_m = -5119.2718099268695\n\
+        ground_albedo = 0.511927180992687\n[star]\nelevation_deg = -18.785857642797872\n\
+        azimuth_deg = 28.150118966057338\nangular_radius_deg = 1.0808888000411667\nirradiance = \"unit\"\n\
+        [camera]\naltitude_m = 2234888.138359485\nwidth = 2\nheight = 2\n[render]\nintegrator = \"multiple\"\n\
+        sampler = \"shadow-aware-product\"\nmis = \"balance\"\nmax_depth = 5\nlight_mis = false\n\
+        ms_estimator = \"star-directed\"\nspp = 1\n[atmosphere]\ntop_altitude_m = 1055241.4176009293\n\
+        [[atmosphere.constituent]]\nname = \"c\"\ndensity = { type = \"tent\", bottom_altitude_m = 84967.36054976605, \
+        peak_altitude_m = 777061.957697883, top_altitude_m = 860382.4363602934 }\n\
+        scattering = { type = \"rayleigh\", number_density_m3 = 4.876090809773199e25 }\nphase = { type = \"isotropic\" }\n\
+        [[atmosphere.constituent]]\nname = \"c\"\ndensity = { type = \"exponential\", scale_height_m = 23992.603916768297, \
+        reference_altitude_m = 33630.76374247496 }\nscattering = { type = \"rayleigh\", number_density_m3 = 1.0950288814654943e25 }\n\
+        phase = { type = \"isotropic\" }\n[[atmosphere.constituent]]\nname = \"c\"\n\
+        density = { type = \"tent\", bottom_altitude_m = 686495.1652863399, peak_altitude_m = 775033.1145559467, \
+        top_altitude_m = 935349.2782318953 }\nscattering = { type = \"angstrom\", coefficient_per_m = 4.510428930921865e-5, \
+        exponent = 1.0500079327169236 }\nphase = { type = \"henyey-greenstein\", g = -0.5218212641963793 }\n";
+    let c = Case {
+        toml: toml.to_string(),
+        view: (-23.75607660827695, 235.4099245689451),
+        lambda: 567.8363893083377,
+        single: false,
+        sampler: 3,
+    };
+    let tally = Mutex::new(Tally::default());
+    check(&c, &tally).unwrap();
+    assert_eq!(tally.into_inner().unwrap().scenes, 1);
+}

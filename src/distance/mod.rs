@@ -278,13 +278,7 @@ impl PreparedDistance {
         let (r, _) = crate::math::ray::radius_mu(r0, mu0, t);
         let (_, sigma_t) = atm.sigma_at(r, k);
         let w = self.weight[i];
-        let pdf = SampledSpectrum::from_fn(|j| {
-            if self.norm[j] > 0.0 {
-                w[j] * sigma_t[j] * (-tau[j]).exp() / self.norm[j]
-            } else {
-                0.0
-            }
-        });
+        let pdf = SampledSpectrum::from_fn(|j| piece_density(w[j], sigma_t[j], tau[j], self.norm[j]));
         debug_assert!(pdf.is_finite() && pdf[0] > 0.0, "distance pdf {pdf:?} at t = {t}");
         Some(DistanceSample { t, pdf, tau, sigma_t })
     }
@@ -299,13 +293,25 @@ impl PreparedDistance {
         let (r0, mu0) = ray.origin_radius_mu();
         let (r, _) = crate::math::ray::radius_mu(r0, mu0, t);
         let (_, sigma_t) = atm.sigma_at(r, k);
-        SampledSpectrum::from_fn(|j| {
-            if self.norm[j] > 0.0 {
-                w[j] * sigma_t[j] * (-tau[j]).exp() / self.norm[j]
-            } else {
-                0.0
-            }
-        })
+        SampledSpectrum::from_fn(|j| piece_density(w[j], sigma_t[j], tau[j], self.norm[j]))
+    }
+}
+
+/// The density `w σ_t e^{−τ} / norm` of a piece of weight `w` (0 where `norm` is 0). The
+/// product sampler's weights are the star's transmittance, which can be subnormal at a short
+/// wavelength behind a dense limb (1e-320): `w σ_t` then underflows to 0 although the piece had
+/// mass and was drawn (a zero hero pdf: found by `tests/random_scenes.rs`), so that case is
+/// taken in logarithms.
+#[inline]
+fn piece_density(w: f64, sigma_t: f64, tau: f64, norm: f64) -> f64 {
+    if !(norm > 0.0) {
+        return 0.0;
+    }
+    let p = w * sigma_t * (-tau).exp() / norm;
+    if p == 0.0 && w > 0.0 && sigma_t > 0.0 {
+        (w.ln() + sigma_t.ln() - tau - norm.ln()).exp()
+    } else {
+        p
     }
 }
 
