@@ -38,7 +38,10 @@ fn a_header_claiming_more_pixels_than_the_file_can_hold_is_refused() {
     let p = Path::new("tests/data/fuzz/exr/oom-huge-data-window.exr");
     let meta = exr::meta::MetaData::read_from_file(p, false).unwrap();
     let (w, h) = (meta.headers[0].layer_size.0, meta.headers[0].layer_size.1);
-    assert!(w as u64 * h as u64 >= 1 << 28, "{w}x{h}: the input no longer claims a huge image");
+    assert!(
+        w as u64 * h as u64 >= 1 << 28,
+        "{w}x{h}: the input no longer claims a huge image"
+    );
     let errors = [
         read_exr_rgb(p).map(|_| ()).unwrap_err(),
         read_exr_channels(p, &["R"]).map(|_| ()).unwrap_err(),

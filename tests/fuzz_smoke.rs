@@ -104,8 +104,7 @@ fn value() -> impl Strategy<Value = toml::Value> {
     leaf.prop_recursive(2, 8, 4, |inner| {
         prop_oneof![
             proptest::collection::vec(inner.clone(), 0..5).prop_map(V::Array),
-            proptest::collection::vec(("[a-z_]{1,8}", inner), 0..4)
-                .prop_map(|kv| V::Table(kv.into_iter().collect())),
+            proptest::collection::vec(("[a-z_]{1,8}", inner), 0..4).prop_map(|kv| V::Table(kv.into_iter().collect())),
         ]
     })
 }

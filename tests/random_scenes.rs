@@ -82,9 +82,8 @@ fn constituent(top: f64) -> impl Strategy<Value = String> {
     ];
     let absorption = prop_oneof![
         Just(String::new()),
-        log_uniform(1e-8, 1e-5).prop_map(|k| format!(
-            "absorption = {{ type = \"angstrom\", coefficient_per_m = {k:?}, exponent = 0.0 }}"
-        )),
+        log_uniform(1e-8, 1e-5)
+            .prop_map(|k| format!("absorption = {{ type = \"angstrom\", coefficient_per_m = {k:?}, exponent = 0.0 }}")),
         log_uniform(1e17, 1e19).prop_map(|n| format!("absorption = {{ type = \"ozone\", number_density_m3 = {n:?} }}")),
     ];
     let phase = prop_oneof![
@@ -112,7 +111,12 @@ struct Case {
 
 fn case() -> impl Strategy<Value = Case> {
     let planet = (log_uniform(1e6, 7e7), log_uniform(3e4, 2.5e6), 0usize..4, 0.0f64..1.0);
-    let star = (-90.0f64..90.0, 0.0f64..360.0, log_uniform(0.05, 2.0), proptest::bool::ANY);
+    let star = (
+        -90.0f64..90.0,
+        0.0f64..360.0,
+        log_uniform(0.05, 2.0),
+        proptest::bool::ANY,
+    );
     let camera = (log_uniform(1.0, 3e6), -90.0f64..90.0, 0.0f64..360.0);
     let render = (
         proptest::bool::ANY,
@@ -257,7 +261,13 @@ fn check(c: &Case, tally: &Mutex<Tally>) -> Result<(), TestCaseError> {
     let draw = |from: u64, to: u64| -> Vec<f64> {
         (from..to)
             .into_par_iter()
-            .map(|i| scene.integrator.radiance(world, &ray, &ps, &mut Stream::new(i, 0, 5)).total.0[0])
+            .map(|i| {
+                scene
+                    .integrator
+                    .radiance(world, &ray, &ps, &mut Stream::new(i, 0, 5))
+                    .total
+                    .0[0]
+            })
             .collect()
     };
     // A first batch; where 5σ is within twice the bound, four times as many samples in all.
