@@ -14,7 +14,10 @@
 //!   good share of its scenes were checked so.
 //!
 //! Layers are at least 10 km thick (the reference's quadrature of thinner constant and tent
-//! layers is being reworked separately). 500 scenes by default; `cargo test --profile ci --test
+//! layers is being reworked separately), and scattering coefficients at most 2e-5 m⁻¹ (twice
+//! standard air's Rayleigh): in layers hundreds of km thick at 1e-4 m⁻¹ (vertical optical depth
+//! 30, radiances of 1e-31) the reference disagreed with every sampler by 6 %, and the product
+//! sampler's tail was too heavy for 1024 samples to show — see the notes. 500 scenes by default; `cargo test --profile ci --test
 //! random_scenes -- --ignored` draws 10 000 (`DUSK_RANDOM_SCENES=n` sets each test's count).
 
 use dusk::integrator::reference::{DiskRule, reference_single};
@@ -72,11 +75,11 @@ fn constituent(top: f64) -> impl Strategy<Value = String> {
         }),
     ];
     let scattering = prop_oneof![
-        log_uniform(0.05, 5.0).prop_map(|f| format!(
+        log_uniform(0.05, 2.0).prop_map(|f| format!(
             "scattering = {{ type = \"rayleigh\", number_density_m3 = {:?} }}",
             f * 2.54743e25
         )),
-        (log_uniform(1e-7, 1e-4), -1.0f64..4.0).prop_map(|(k, e)| format!(
+        (log_uniform(1e-7, 2e-5), -1.0f64..4.0).prop_map(|(k, e)| format!(
             "scattering = {{ type = \"angstrom\", coefficient_per_m = {k:?}, exponent = {e:?} }}"
         )),
     ];

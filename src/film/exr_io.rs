@@ -83,8 +83,7 @@ pub fn check_decoded_size(path: &Path) -> std::result::Result<(), String> {
     }
     let limit = len
         .saturating_mul(MAX_COMPRESSION_RATIO)
-        .max(1 << 20)
-        .min(super::FILM_MEMORY_BUDGET);
+        .clamp(1 << 20, super::FILM_MEMORY_BUDGET);
     if bytes > limit {
         return Err(format!(
             "cannot read {name}: its headers declare {bytes} bytes of samples, more than a file of {len} bytes can \
