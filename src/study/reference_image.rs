@@ -203,26 +203,28 @@ pub fn long_render(scene: &Scene, spp: u32) -> Vec<[f64; 3]> {
     crate::render::render(&s, None).rgb()
 }
 
-/// Loads the reference from `explicit` (any EXR of the right size with R, G, B), or from
-/// A reference image for `scene` from an EXR's `R`, `G`, `B` channels; the error (one line,
-/// naming the file) says why it cannot serve: unreadable, not an EXR, channels missing, or a
-/// size other than the scene's — the same pixel count in another shape included.
-pub fn read_reference(scene: &Scene, path: &Path) -> Result<Vec<[f64; 3]>, String> {
-    let (w, h) = scene.camera.resolution();
-    if path.is_dir() {
-        return Err(format!(
-            "--reference {}: is a directory, not an EXR file",
-            path.display()
-        ));
+/// Reads a reference image (`--reference`, or the cached `reference.exr`): the `R, G, B`
+/// channels of the first layer of any EXR, which must be `w × h` — the same pixel count in
+/// another shape is refused too. The error (one line, naming the file) says why it cannot
+/// serve: a directory, unreadable, not an EXR, channels missing or short, the wrong size.
+pub fn read_reference_exr(p: &Path, w: u32, h: u32) -> Result<Vec<[f64; 3]>, String> {
+    if p.is_dir() {
+        return Err(format!("{}: is a directory, not an EXR file", p.display()));
     }
-    let (rw, rh, rgb) = read_exr_rgb(path).map_err(|e| format!("--reference: {e}"))?;
+    let (rw, rh, rgb) = read_exr_rgb(p)?;
     if (rw, rh) != (w, h) {
         return Err(format!(
-            "--reference {}: the image is {rw}x{rh}, the scene renders {w}x{h} (camera.width, camera.height)",
-            path.display()
+            "{}: the image is {rw}x{rh}, the scene renders {w}x{h} (camera.width, camera.height)",
+            p.display()
         ));
     }
     Ok(rgb)
+}
+
+/// [`read_reference_exr`] for `scene`'s size, the message naming the flag.
+pub fn read_reference(scene: &Scene, path: &Path) -> Result<Vec<[f64; 3]>, String> {
+    let (w, h) = scene.camera.resolution();
+    read_reference_exr(path, w, h).map_err(|e| format!("--reference {e}"))
 }
 
 /// `dir/reference.exr` if its key matches, or computes and caches it there.
@@ -237,7 +239,7 @@ pub fn load_or_compute(
     long_render_spp: u32,
 ) -> Result<(Vec<[f64; 3]>, bool), String> {
     let (w, h) = scene.camera.resolution();
-    let read = |p: &Path| read_reference(scene, p);
+    let read = |p: &Path| read_reference_exr(p, w, h);
     if let Some(p) = explicit {
         return Ok((read(p)?, false));
     }
