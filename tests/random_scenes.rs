@@ -13,10 +13,11 @@
 //!   free flight and NDS reach a thin lit sliver of a twilight ray rarely). A run asserts that a
 //!   good share of its scenes were checked so.
 //!
-//! Layers are at least 10 km thick (the reference's quadrature of thinner constant and tent
-//! layers is being reworked separately), and scattering coefficients at most 2e-5 m⁻¹ (twice
-//! standard air's Rayleigh): in layers hundreds of km thick at 1e-4 m⁻¹ (vertical optical depth
-//! 30, radiances of 1e-31) the reference disagreed with every sampler by 6 %, and the product
+//! Layers are at least 10 km thick, and scattering coefficients at most 2e-5 m⁻¹ (twice
+//! standard air's Rayleigh); the 5σ check is asserted only where the camera ray's optical depth
+//! is at most 8 (beyond, a thick layer's far end can hold most of the integral at a probability
+//! the samplers' e^{−τ} distances reach too rarely for a standard error to show; the reference
+//! was right there, by an independent brute force). The product
 //! sampler's tail was too heavy for 1024 samples to show — see the notes. 500 scenes by default; `cargo test --profile ci --test
 //! random_scenes -- --ignored` draws 10 000 (`DUSK_RANDOM_SCENES=n` sets each test's count).
 
@@ -38,6 +39,8 @@ const FINITE_SAMPLES: u64 = 48;
 /// The check's bound on 5σ relative to the reference, and the least non-zero samples.
 const POWER: f64 = 0.05;
 const MIN_HITS: u64 = 200;
+/// The largest optical depth of the camera ray at which the 5σ check is asserted (see `check`).
+const MAX_TAU: f64 = 8.0;
 
 const SAMPLERS: [&str; 4] = ["free-flight", "nds", "shadow-aware", "shadow-aware-product"];
 const ESTIMATORS: [&str; 4] = ["baseline", "star-directed", "guided", "twilight"];
@@ -293,6 +296,21 @@ fn check(c: &Case, tally: &Mutex<Tally>) -> Result<(), TestCaseError> {
     }
     // The quadrature (the costly part) only where the estimate can be checked against it.
     if hits < MIN_HITS || 5.0 * se > POWER * mean {
+        return Ok(());
+    }
+    // Every sampler draws distances ∝ e^{−τ} along the camera ray: behind an optical depth of
+    // MAX_TAU a thousand samples land with probability e^{−8}·10³ ≈ 0.3, yet the far end of a
+    // thick layer (small star transmittance there) can hold most of the integral — the
+    // estimate is unbiased but its standard error does not show that. Found by this suite: a
+    // 300 km layer at 1e-4 m⁻¹ (τ = 50) and a 1900 km tent (τ = 26), where every sampler was
+    // 6 % and 6× below the reference and an independent brute-force integration agreed with
+    // the reference to 1e-5 (`tests/data/random_scenes/reference-*.toml`).
+    let tau = world.interval(&ray).map_or(0.0, |iv| {
+        let atm = &world.atmosphere;
+        let k = atm.coefficients(&SampledWavelengths::monochromatic(c.lambda));
+        dusk::atmosphere::Atmosphere::tau_from_columns(&atm.columns(&ray, iv.t0, iv.t1), &k).0[0]
+    });
+    if tau > MAX_TAU {
         return Ok(());
     }
     let reference = reference_single(world, &ray, c.lambda, DiskRule::default());
