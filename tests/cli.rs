@@ -81,7 +81,7 @@ fn bad_input_is_reported_and_writes_nothing() {
         ),
         (
             vec!["render", "--set", "planet.radius_m=-1"],
-            vec!["planet.radius_m", "-1", "between 1000 m and 1e9 m"],
+            vec!["planet.radius_m", "-1", "between 1000 m and 1e10 m"],
         ),
         (
             vec!["render", "--set", "star.elevation_deg=95"],

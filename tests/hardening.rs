@@ -93,7 +93,7 @@ fn hostile_flags_and_values_exit_2_with_one_line() {
         ),
         (
             vec!["probe", s, "--set", "planet.radius_m=1e308"],
-            vec!["planet.radius_m", "1e308", "between 1000 m and 1e9 m"],
+            vec!["planet.radius_m", "1e308", "between 1000 m and 1e10 m"],
         ),
         (
             vec!["probe", s, "--set", "atmosphere.top_altitude_m=1e12"],

@@ -244,7 +244,7 @@ impl Default for RenderSection {
 /// Limits of the scene schema, each far beyond any sensible scene, so that sizes, counts
 /// and f64 geometry stay well inside their types.
 pub const MIN_PLANET_RADIUS_M: f64 = 1e3;
-pub const MAX_PLANET_RADIUS_M: f64 = 1e9;
+pub const MAX_PLANET_RADIUS_M: f64 = 1e10;
 pub const MAX_TOP_ALTITUDE_M: f64 = 1e7;
 pub const MAX_CAMERA_ALTITUDE_M: f64 = 1e9;
 pub const MAX_IMAGE_SIDE: u32 = 1 << 16;
@@ -283,7 +283,7 @@ impl SceneFile {
             (MIN_PLANET_RADIUS_M..=MAX_PLANET_RADIUS_M).contains(&p.radius_m),
             "planet.radius_m",
             p.radius_m,
-            "must be between 1000 m and 1e9 m (positions are f64 relative to the planet's centre)",
+            "must be between 1000 m and 1e10 m (positions are f64 relative to the planet's centre)",
         )?;
         check(
             p.lowest_elevation_m <= 0.0 && p.lowest_elevation_m > -p.radius_m,

@@ -28,7 +28,7 @@ fn bad_input_names_file_key_value_and_range() {
     let cases: [(&str, &[&str]); 7] = [
         (
             "planet.radius_m=-5.0",
-            &["planet.radius_m", "-5", "between 1000 m and 1e9 m"],
+            &["planet.radius_m", "-5", "between 1000 m and 1e10 m"],
         ),
         (
             "camera.altitude_m=-10.0",
