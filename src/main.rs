@@ -53,12 +53,9 @@ fn clap_error(e: clap::Error) -> ExitCode {
         e.kind(),
         ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
     ) {
+        // clap's own status: 0 for help and version, 2 for help shown in place of a command.
         let _ = e.print();
-        return ExitCode::from(if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-            2
-        } else {
-            0
-        });
+        return ExitCode::from(e.exit_code() as u8);
     }
     let text = e.render().to_string();
     let mut parts: Vec<String> = Vec::new();

@@ -103,6 +103,14 @@ fn read_flat(path: &Path) -> std::result::Result<exr::image::FlatImage, String> 
 pub fn read_exr_channels(path: &Path, names: &[&str]) -> std::result::Result<Vec<Vec<f32>>, String> {
     let image = read_flat(path)?;
     let layer = image.layer_data.first().ok_or("no layer")?;
+    channels_of(layer, names)
+}
+
+/// The named channels of a decoded layer, as f32 (row-major).
+fn channels_of(
+    layer: &exr::image::Layer<exr::image::AnyChannels<exr::image::FlatSamples>>,
+    names: &[&str],
+) -> std::result::Result<Vec<Vec<f32>>, String> {
     names
         .iter()
         .map(|n| {
@@ -125,7 +133,8 @@ pub fn read_exr_rgb(path: &Path) -> std::result::Result<(u32, u32, Vec<[f64; 3]>
         .first()
         .ok_or_else(|| format!("{}: no image layer", path.display()))?;
     let (w, h) = (layer.size.width(), layer.size.height());
-    let ch = read_exr_channels(path, &["R", "G", "B"])
+    // From the layer already decoded (the file is read and checked once).
+    let ch = channels_of(layer, &["R", "G", "B"])
         .map_err(|e| format!("{}: {e} (dusk reads the R, G and B channels)", path.display()))?;
     // A subsampled channel holds fewer samples than the image has pixels.
     if ch.iter().any(|c| c.len() != w * h) {
