@@ -299,9 +299,8 @@ fn a_wrong_guide_changes_the_variance_not_the_mean() {
         };
         let g = m.guide.as_ref().unwrap();
         m.guide = Some(Guided {
-            fraction: g.fraction,
-            max_depth: g.max_depth,
             table: std::sync::Arc::new(g.table.corrupted(how)),
+            ..g.clone()
         });
         let b = probe(&bad, el, 0.0, 550.0, n);
         let t = welch(&b, &reference);

@@ -9,16 +9,18 @@
 //!   intervals A ∪ B left after cutting out the shadow cylinder about the sampled star
 //!   direction, pdf `σ_t T(l1, t) / (m_A + m_B)` with `m_J = T(l1, j0)·O(J)`; this is the
 //!   NDS density scaled by `O(I)/(m_A + m_B)` (§3.3).
-//! * `shadow-aware-product`: shadow-aware, times a piecewise-constant estimate of the
+//! * `shadow-aware-product`: shadow-aware, times a piecewise-exponential estimate of the
 //!   transmittance towards the star (after Villeneuve et al. 2021, "Practical product sampling
-//!   for single scattering in media"): each lit interval is cut into [`PRODUCT_BINS`] pieces of
-//!   equal opacity (at the lanes' mean extinction, so the pieces do not depend on which lane is
-//!   the hero), each piece weighted by `T★` at its middle (floored at [`PRODUCT_FLOOR`] of the
-//!   largest), and the pdf is `w_j σ_t T(l1, t) / Σ_j w_j m_j`; an
-//!   interval whose ends see the star's optical depth differ by less than `ln`[`PRODUCT_SPREAD`]
-//!   stays whole (weight 1), so the extra Chapman evaluations go where they pay. Near the
-//!   terminator `T★` rises by orders of magnitude inside one lit interval; the plain sampler puts
-//!   most collisions where it is still tiny.
+//!   for single scattering in media"): the star's optical depth `τ★` is evaluated at the ends of
+//!   each lit interval, and an interval whose ends see it differ by more than
+//!   `ln`[`PRODUCT_SPREAD`] is cut into [`PRODUCT_BINS`] pieces of equal opacity (at the lanes'
+//!   mean extinction, so the pieces do not depend on which lane is the hero) with `τ★` at every
+//!   edge. Inside a piece `ln T★` is interpolated linearly in the camera-side opacity `s`, so
+//!   the density in `s` is `∝ e^{−s}·e^{ℓ₀ + (ℓ₁−ℓ₀)s/Δ}` — one exponential, drawn exactly —
+//!   and the pdf is `e^{ℓ(t)} σ_t T(l1, t) / Σ_j m_j`. The log-weights are taken relative to
+//!   the largest and floored at `ln`[`PRODUCT_FLOOR`], so no lit point loses its density. Near
+//!   the terminator `T★` rises by orders of magnitude inside one lit interval; the plain sampler
+//!   puts most collisions where it is still tiny.
 //!
 //! All three are "mass per interval, then uniform in opacity within the interval": each
 //! prepared sampler holds its intervals, the optical depth before and across each, and the
@@ -63,7 +65,7 @@ impl DistanceSamplerKind {
 }
 
 /// Pieces per lit interval of `shadow-aware-product`.
-pub const PRODUCT_BINS: usize = 6;
+pub const PRODUCT_BINS: usize = 4;
 /// `shadow-aware-product` cuts a lit interval into pieces only where the transmittance towards
 /// the star differs by more than this factor between its ends.
 pub const PRODUCT_SPREAD: f64 = 3.0;
@@ -102,9 +104,11 @@ pub struct PreparedDistance {
     tau_across: [SampledSpectrum; MAX_PIECES],
     /// Constituent columns across each piece (reused by the inversion).
     col_across: [Columns; MAX_PIECES],
-    /// Weight of each piece (1 but for the product sampler).
-    weight: [SampledSpectrum; MAX_PIECES],
-    /// Sampling mass of each piece, `w_j T(l1, j0)·O(J)`.
+    /// Log-weights at the start and the end of each piece, relative to the largest (0 but for
+    /// the product sampler).
+    ell: [[SampledSpectrum; 2]; MAX_PIECES],
+    /// Sampling mass of each piece: `T(l1, j0)·O(J)`, or for the product sampler
+    /// `T(l1, j0)·e^{ℓ₀}·∫₀^Δ e^{−c s} ds` with `c = 1 − (ℓ₁ − ℓ₀)/Δ`.
     mass: [SampledSpectrum; MAX_PIECES],
     /// Normaliser of the pdf: 1 (free flight), `O(I)` (NDS) or `Σ m_j` (shadow-aware).
     norm: SampledSpectrum,
@@ -162,7 +166,7 @@ impl PreparedDistance {
             tau_before: [zero; MAX_PIECES],
             tau_across: [zero; MAX_PIECES],
             col_across: [[0.0; MAX_CONSTITUENTS]; MAX_PIECES],
-            weight: [one; MAX_PIECES],
+            ell: [[zero; 2]; MAX_PIECES],
             mass: [zero; MAX_PIECES],
             norm: zero,
         };
@@ -178,27 +182,45 @@ impl PreparedDistance {
                 Some(c) if (a, b) == (l1, l2) => *c,
                 _ => atm.columns(ray, a, b),
             };
-            // The product sampler cuts an interval only where the star's transmittance changes
-            // along it (by more than PRODUCT_SPREAD between the ends, lanes' mean), which keeps
-            // its cost near shadow-aware's elsewhere.
-            let cut = kind == DistanceSamplerKind::ShadowAwareProduct && {
-                let t_star = |t: f64| atm.optical_depth_to_space(&Ray::new(ray.at(t), star_dir), k).mean();
-                (t_star(a) - t_star(b)).abs() > PRODUCT_SPREAD.ln()
-            };
-            if cut {
-                for (pa, pb, pcol) in product_bins(atm, k, ray, a, b, &col) {
-                    p.push_piece((pa, pb), pcol, &mut before, k);
+            if kind == DistanceSamplerKind::ShadowAwareProduct {
+                // The star's log-transmittance at the ends; the interval is cut only where it
+                // changes along it (by more than PRODUCT_SPREAD, lanes' mean), which keeps the
+                // cost near shadow-aware's elsewhere.
+                let ell = |t: f64| {
+                    atm.optical_depth_to_space(&Ray::new(ray.at(t), star_dir), k)
+                        .map(|x| -x)
+                };
+                let (ea, eb) = (ell(a), ell(b));
+                if (ea.mean() - eb.mean()).abs() > PRODUCT_SPREAD.ln() {
+                    let mut start = ea;
+                    for (pa, pb, pcol) in product_bins(atm, k, ray, a, b, &col) {
+                        let end = if pb >= b { eb } else { ell(pb) };
+                        p.push_piece((pa, pb), pcol, &mut before, k);
+                        p.ell[p.pieces - 1] = [start, end];
+                        start = end;
+                    }
+                } else {
+                    p.push_piece((a, b), col, &mut before, k);
+                    p.ell[p.pieces - 1] = [ea, eb];
                 }
             } else {
                 p.push_piece((a, b), col, &mut before, k);
             }
             pos = b;
         }
-        if kind == DistanceSamplerKind::ShadowAwareProduct && p.pieces > lit.count {
-            p.weigh_by_star_transmittance(atm, k, ray, star_dir);
-        }
-        for j in 0..p.pieces {
-            p.mass[j] = p.tau_before[j].exp_neg() * p.tau_across[j].map(opacity) * p.weight[j];
+        if kind == DistanceSamplerKind::ShadowAwareProduct {
+            p.relative_log_weights();
+            for j in 0..p.pieces {
+                let [e0, e1] = p.ell[j];
+                p.mass[j] = SampledSpectrum::from_fn(|l| {
+                    let (delta, c) = exponent(p.tau_across[j][l], e0[l], e1[l]);
+                    (e0[l] - p.tau_before[j][l]).exp() * delta * exprel_neg(c * delta)
+                });
+            }
+        } else {
+            for j in 0..p.pieces {
+                p.mass[j] = p.tau_before[j].exp_neg() * p.tau_across[j].map(opacity);
+            }
         }
         p.norm = match kind {
             DistanceSamplerKind::FreeFlight => one,
@@ -221,26 +243,24 @@ impl PreparedDistance {
         self.pieces += 1;
     }
 
-    /// The product sampler's piece weights: the transmittance towards the star at the middle
-    /// of each piece (in distance) per lane, floored at [`PRODUCT_FLOOR`] of the lane's largest
-    /// (all 1 where the star is dark everywhere).
-    fn weigh_by_star_transmittance(&mut self, atm: &Atmosphere, k: &Coefficients, ray: &Ray, star_dir: DVec3) {
-        let t_star = |t: f64| atm.optical_depth_to_space(&Ray::new(ray.at(t), star_dir), k).exp_neg();
-        let mut largest = SampledSpectrum::zero();
-        for j in 0..self.pieces {
-            let (a, b) = self.piece[j];
-            let w = t_star(0.5 * (a + b));
-            self.weight[j] = w;
-            largest = SampledSpectrum::from_fn(|l| largest[l].max(w[l]));
+    /// The product sampler's log-weights relative to each lane's largest, floored at
+    /// `ln`[`PRODUCT_FLOOR`] (all 0 where the star is dark everywhere on the ray).
+    fn relative_log_weights(&mut self) {
+        let mut largest = SampledSpectrum::splat(f64::NEG_INFINITY);
+        for e in &self.ell[..self.pieces] {
+            largest = SampledSpectrum::from_fn(|l| largest[l].max(e[0][l]).max(e[1][l]));
         }
-        for j in 0..self.pieces {
-            self.weight[j] = SampledSpectrum::from_fn(|l| {
-                if largest[l] > 0.0 {
-                    self.weight[j][l].max(PRODUCT_FLOOR * largest[l])
-                } else {
-                    1.0
-                }
-            });
+        let floor = PRODUCT_FLOOR.ln();
+        for e in &mut self.ell[..self.pieces] {
+            for x in e.iter_mut() {
+                *x = SampledSpectrum::from_fn(|l| {
+                    if largest[l].is_finite() {
+                        (x[l] - largest[l]).max(floor)
+                    } else {
+                        0.0
+                    }
+                });
+            }
         }
     }
 
@@ -264,10 +284,17 @@ impl PreparedDistance {
         }
         let i = pick?;
         let (a, b) = self.piece[i];
-        // Uniform in opacity inside the interval: τ' = −ln(1 − ξ' O(J)).
         let xi = (m / self.mass[i][0]).clamp(0.0, 1.0);
-        let o = opacity(self.tau_across[i][0]);
-        let tau_local = -(-xi * o).ln_1p();
+        let tau_local = if self.kind == DistanceSamplerKind::ShadowAwareProduct {
+            // Density ∝ e^{−c s} in the piece's opacity s ∈ [0, Δ].
+            let [e0, e1] = self.ell[i];
+            let (delta, c) = exponent(self.tau_across[i][0], e0[0], e1[0]);
+            sample_exponential(c, delta, xi)
+        } else {
+            // Uniform in opacity inside the interval: τ' = −ln(1 − ξ' O(J)).
+            let o = opacity(self.tau_across[i][0]);
+            -(-xi * o).ln_1p()
+        };
         let weights: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|c| k.sigma_t[c][0]);
         let (r0, mu0) = ray.origin_radius_mu();
         let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, a);
@@ -277,8 +304,7 @@ impl PreparedDistance {
         let tau = self.tau_before[i] + Atmosphere::tau_from_columns(&col, k);
         let (r, _) = crate::math::ray::radius_mu(r0, mu0, t);
         let (_, sigma_t) = atm.sigma_at(r, k);
-        let w = self.weight[i];
-        let pdf = SampledSpectrum::from_fn(|j| piece_density(w[j], sigma_t[j], tau[j], self.norm[j]));
+        let pdf = SampledSpectrum::from_fn(|j| self.density_in(i, j, sigma_t[j], tau[j]));
         debug_assert!(pdf.is_finite() && pdf[0] > 0.0, "distance pdf {pdf:?} at t = {t}");
         Some(DistanceSample { t, pdf, tau, sigma_t })
     }
@@ -288,20 +314,68 @@ impl PreparedDistance {
         let Some(i) = self.piece[..self.pieces].iter().position(|&(a, b)| t >= a && t <= b) else {
             return SampledSpectrum::zero();
         };
-        let w = self.weight[i];
         let tau = atm.optical_depth(ray, self.l1, t, k);
         let (r0, mu0) = ray.origin_radius_mu();
         let (r, _) = crate::math::ray::radius_mu(r0, mu0, t);
         let (_, sigma_t) = atm.sigma_at(r, k);
-        SampledSpectrum::from_fn(|j| piece_density(w[j], sigma_t[j], tau[j], self.norm[j]))
+        SampledSpectrum::from_fn(|j| self.density_in(i, j, sigma_t[j], tau[j]))
+    }
+
+    /// The density of lane `j` as hero in piece `i`, at a point with extinction `sigma_t` and
+    /// optical depth `tau` from `l1`: `e^{ℓ(s)} σ_t e^{−τ} / norm`, `ℓ` interpolated linearly
+    /// in the piece's opacity `s = τ − τ_before` (0 but for the product sampler).
+    #[inline]
+    fn density_in(&self, i: usize, j: usize, sigma_t: f64, tau: f64) -> f64 {
+        let [e0, e1] = self.ell[i];
+        let (delta, e0, e1) = (self.tau_across[i][j], e0[j], e1[j]);
+        let ell = if delta > 0.0 {
+            let s = (tau - self.tau_before[i][j]).clamp(0.0, delta);
+            e0 + (e1 - e0) * (s / delta)
+        } else {
+            e0
+        };
+        piece_density(ell.exp(), sigma_t, tau, self.norm[j])
     }
 }
 
-/// The density `w σ_t e^{−τ} / norm` of a piece of weight `w` (0 where `norm` is 0). The
-/// product sampler's weights are the star's transmittance, which can be subnormal at a short
-/// wavelength behind a dense limb (1e-320): `w σ_t` then underflows to 0 although the piece had
-/// mass and was drawn (a zero hero pdf: found by `tests/random_scenes.rs`), so that case is
-/// taken in logarithms.
+/// A product piece's opacity `Δ` and decay rate `c = 1 − (ℓ₁ − ℓ₀)/Δ` in its opacity (`c = 1`
+/// for an empty piece).
+#[inline]
+fn exponent(delta: f64, e0: f64, e1: f64) -> (f64, f64) {
+    if delta > 0.0 {
+        (delta, 1.0 - (e1 - e0) / delta)
+    } else {
+        (0.0, 1.0)
+    }
+}
+
+/// `(1 − e^{−x})/x` (1 at 0), stable for small `|x|`; `x ≥ ln PRODUCT_FLOOR` here, so no
+/// overflow.
+#[inline]
+fn exprel_neg(x: f64) -> f64 {
+    if x.abs() < 1e-9 {
+        1.0 - 0.5 * x
+    } else {
+        -(-x).exp_m1() / x
+    }
+}
+
+/// The inverse CDF of the density `∝ e^{−c s}` on `[0, Δ]` at `ξ`.
+#[inline]
+fn sample_exponential(c: f64, delta: f64, xi: f64) -> f64 {
+    let x = c * delta;
+    let s = if x.abs() < 1e-9 {
+        xi * delta
+    } else {
+        -(xi * (-x).exp_m1()).ln_1p() / c
+    };
+    s.clamp(0.0, delta)
+}
+
+/// The density `w σ_t e^{−τ} / norm` of a piece of weight `w` (0 where `norm` is 0). Behind a
+/// dense limb at a short wavelength `σ_t e^{−τ}` can underflow to 0 although the piece had mass
+/// and was drawn (a zero hero pdf: found by `tests/random_scenes.rs` when the weights were the
+/// raw transmittance), so that case is taken in logarithms.
 #[inline]
 fn piece_density(w: f64, sigma_t: f64, tau: f64, norm: f64) -> f64 {
     if !(norm > 0.0) {

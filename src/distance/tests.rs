@@ -178,3 +178,47 @@ fn product_sampler_follows_the_star_transmittance() {
         "the star's optical depth must fall along the ray"
     );
 }
+
+/// The product sampler's density tracks the integrand `σ_t T T★` along the lit interval of a
+/// ray that grazes the terminator (as above): where `T★` is above the floor (1e-3 of its
+/// largest), the ratio `T★ · p_shadow-aware / p_product` — constant for an exact product
+/// sampler — varies by less than 4× over the interval, while `T★` itself varies by more than
+/// 100×. A piecewise-constant weight per piece (the sampler before) let the ratio vary by `T★`'s
+/// rise across a piece.
+#[test]
+fn product_density_tracks_the_star_transmittance() {
+    let s = scene();
+    let atm = &s.world.atmosphere;
+    let k = atm.coefficients(&SampledWavelengths::monochromatic(550.0));
+    let o = DVec3::new(0.0, 0.0, atm.planet_radius + 1.0);
+    let ray = Ray::new(o, s.view_direction(2.0, 0.0));
+    let iv = s.world.interval(&ray).unwrap();
+    let star = s.star().direction();
+    let prep = |kind| PreparedDistance::new(kind, atm, &k, &ray, iv, star, s.world.shadow_radius());
+    let (sa, pr) = (
+        prep(DistanceSamplerKind::ShadowAware),
+        prep(DistanceSamplerKind::ShadowAwareProduct),
+    );
+    let (a, b) = sa.lit.intervals[0];
+    let t_star = |t: f64| (-atm.optical_depth_to_space(&Ray::new(ray.at(t), star), &k)[0]).exp();
+    let ts: Vec<f64> = (1..400).map(|i| a + (b - a) * i as f64 / 400.0).collect();
+    let largest = ts.iter().map(|&t| t_star(t)).fold(0.0, f64::max);
+    let (mut lo, mut hi, mut star_lo) = (f64::INFINITY, 0.0f64, f64::INFINITY);
+    for &t in &ts {
+        let ts_ = t_star(t);
+        if ts_ < 1e-3 * largest {
+            continue;
+        }
+        let ratio = ts_ * sa.pdf(atm, &k, &ray, t)[0] / pr.pdf(atm, &k, &ray, t)[0];
+        lo = lo.min(ratio);
+        hi = hi.max(ratio);
+        star_lo = star_lo.min(ts_);
+    }
+    println!("T★ spread {:.0}×, ratio spread {:.2}×", largest / star_lo, hi / lo);
+    assert!(largest / star_lo > 100.0, "T★ varies only {:.1}×", largest / star_lo);
+    assert!(
+        hi / lo < 4.0,
+        "the product density is off the integrand by {:.2}×",
+        hi / lo
+    );
+}

@@ -17,6 +17,19 @@
 //! table costs variance, never bias, as long as the phase function keeps a share of the
 //! mixture. A node where nothing is lit holds the uniform distribution on the sphere.
 //!
+//! **Higher orders.** Deep in twilight most of the light reaching the shadowed air has been
+//! scattered more than once (below a solar depression of about 10° the zenith sees none that
+//! was scattered only once), so a table of `L₁` alone sends paths towards the lit shell when the
+//! light they need comes from the glow of the sunlit air far towards the star. With `orders > 1`
+//! the build adds `L₂, L₃, …` in the manner of Bruneton & Neyret's precomputation, on the same
+//! grid: the scattering density `J_n(x, ω) = Σ_c (σ_s,c/σ_t) Σ_cells p_c(ω·ω') L_n(x, ω') ΔΩ'`
+//! at every node (one phase matrix per constituent, shared by all nodes: the cells are laid out
+//! alike in every node's frame), then `L_{n+1}(x, ω) = ∫ T J_n dτ` along each cell's centre
+//! ray, in 16 steps whose lengths grow as the cube of their index, `J_n` looked up at each
+//! step's middle (bilinear in the nodes, constant in the cell) and weighted by the step's
+//! opacity, estimated from the densities at its ends. No ground reflection. It is a guide: its
+//! errors cost variance, never bias.
+//!
 //! The azimuth is mirrored: `φ ∈ [0, π]` cells are drawn with either sign, each with
 //! probability ½. The zenith cosine's cell edges are `μ = v|v|` for `v` uniform in `[−1, 1]`,
 //! fine near the horizon where the lit shell is seen from below.
@@ -56,6 +69,12 @@ impl Default for GuideResolution {
 
 /// Gauss-Legendre nodes in opacity per lit interval in the build's quadrature.
 const QUADRATURE_NODES: usize = 8;
+/// Bins of a segment's collision-importance table ([`RadianceGuide::segment_importance`]).
+pub const DISTANCE_BINS: usize = 16;
+/// Steps along a cell's ray in the higher orders' transport.
+const TRANSPORT_STEPS: usize = 16;
+/// Scattering orders in a guide's table unless told otherwise.
+pub const DEFAULT_ORDERS: usize = 3;
 /// Altitude scale of the node spacing (m): nodes are uniform in `ln(1 + h/H₀)`.
 const ALTITUDE_SCALE: f64 = 2000.0;
 
@@ -66,6 +85,10 @@ struct LightGuide {
     /// Per node `(altitude, star angle)`: the cells' probabilities, `cosines × azimuths`,
     /// row-major in `μ`.
     prob: Vec<f64>,
+    /// Per node and cell (flat, `node · cells + cell`): the scattering density per unit
+    /// opacity `J̃(x, ω)` of the table's radiance — the light a collision there sends towards
+    /// `−ω`, used to guide collision distances ([`RadianceGuide::segment_importance`]).
+    density: Vec<f64>,
     /// Per node: the marginal CDF over `μ` cells (`cosines + 1` entries).
     cdf_mu: Vec<f64>,
     /// Per node and `μ` cell: the conditional CDF over `φ` cells (`azimuths + 1` entries).
@@ -84,6 +107,8 @@ pub struct RadianceGuide {
     mu_edges: Vec<f64>,
     /// The wavelengths the radiance was summed over.
     pub wavelengths_nm: [f64; 4],
+    /// Scattering orders summed in the table (1: single scattering).
+    pub orders: usize,
 }
 
 impl PartialEq for RadianceGuide {
@@ -92,6 +117,7 @@ impl PartialEq for RadianceGuide {
     fn eq(&self, other: &Self) -> bool {
         self.res == other.res
             && self.wavelengths_nm == other.wavelengths_nm
+            && self.orders == other.orders
             && self.ground_radius == other.ground_radius
             && self.top_radius == other.top_radius
             && self.lights.len() == other.lights.len()
@@ -99,7 +125,8 @@ impl PartialEq for RadianceGuide {
     }
 }
 
-/// A deliberate corruption of a guide's table, for tests: the mean must not move.
+/// A deliberate corruption of a guide's tables (directions and collision importance), for
+/// tests: the mean must not move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Corruption {
     /// The cells' probabilities reversed in `μ` (light expected from below the horizon).
@@ -109,9 +136,16 @@ pub enum Corruption {
 }
 
 impl RadianceGuide {
-    /// Builds the guide for `world`'s lights, summing the radiance over `wavelengths_nm`
-    /// (four lanes, as one path's spectrum). Parallel over the nodes.
+    /// Builds the guide for `world`'s lights with [`DEFAULT_ORDERS`] scattering orders.
     pub fn build(world: &World, wavelengths_nm: [f64; 4], res: GuideResolution) -> RadianceGuide {
+        Self::build_orders(world, wavelengths_nm, res, DEFAULT_ORDERS)
+    }
+
+    /// Builds the guide for `world`'s lights, summing the radiance of scattering orders
+    /// `1..=orders` over `wavelengths_nm` (four lanes, as one path's spectrum). Parallel over
+    /// the nodes.
+    pub fn build_orders(world: &World, wavelengths_nm: [f64; 4], res: GuideResolution, orders: usize) -> RadianceGuide {
+        assert!(orders >= 1, "a guide needs at least one scattering order");
         assert!(
             res.altitudes >= 2
                 && res.star_angles >= 2
@@ -146,19 +180,43 @@ impl RadianceGuide {
             lights: Vec::new(),
             mu_edges,
             wavelengths_nm,
+            orders,
         };
+        let phase = guide.phase_matrices(world, wavelengths_nm);
         let cells = res.cosines * res.azimuths;
         for light in world.lights() {
             let axis = light.direction();
             let nodes: Vec<(usize, usize)> = (0..res.altitudes)
                 .flat_map(|i| (0..res.star_angles).map(move |j| (i, j)))
                 .collect();
-            let tables: Vec<Vec<f64>> = nodes
+            let mut tables: Vec<Vec<f64>> = nodes
                 .par_iter()
                 .map(|&(i, j)| guide.node_radiance(world, &ps, axis, i, j))
                 .collect();
+            let density_of = |l: &[Vec<f64>]| -> Vec<f64> {
+                let d: Vec<Vec<f64>> = nodes
+                    .par_iter()
+                    .zip(l)
+                    .map(|(&(i, _), l)| guide.scattering_density(world, &ps, &phase, i, l))
+                    .collect();
+                d.concat()
+            };
+            let mut last = tables.clone();
+            for _ in 1..orders {
+                let density = density_of(&last);
+                last = nodes
+                    .par_iter()
+                    .map(|&(i, j)| guide.node_transport(world, &ps, axis, i, j, &density))
+                    .collect();
+                for (t, l) in tables.iter_mut().zip(&last) {
+                    for (a, b) in t.iter_mut().zip(l) {
+                        *a += b;
+                    }
+                }
+            }
             let mut lg = LightGuide {
                 axis,
+                density: density_of(&tables),
                 prob: Vec::with_capacity(nodes.len() * cells),
                 cdf_mu: Vec::with_capacity(nodes.len() * (res.cosines + 1)),
                 cdf_phi: Vec::with_capacity(nodes.len() * res.cosines * (res.azimuths + 1)),
@@ -180,7 +238,7 @@ impl RadianceGuide {
     pub fn bytes(&self) -> usize {
         self.lights
             .iter()
-            .map(|l| 8 * (l.prob.len() + l.cdf_mu.len() + l.cdf_phi.len()))
+            .map(|l| 8 * (l.prob.len() + l.density.len() + l.cdf_mu.len() + l.cdf_phi.len()))
             .sum::<usize>()
             + 8 * self.mu_edges.len()
     }
@@ -196,28 +254,19 @@ impl RadianceGuide {
         for l in &self.lights {
             let mut lg = LightGuide {
                 axis: l.axis,
+                density: l.density.clone(),
                 prob: Vec::new(),
                 cdf_mu: Vec::new(),
                 cdf_phi: Vec::new(),
             };
+            let mut density = l.density.clone();
+            for node in density.chunks_mut(cells) {
+                corrupt(node, how, res);
+            }
+            lg.density = density;
             for node in l.prob.chunks(cells) {
                 let mut w: Vec<f64> = node.to_vec();
-                match how {
-                    Corruption::FlipCosine => {
-                        for a in 0..res.cosines / 2 {
-                            for k in 0..res.azimuths {
-                                w.swap(a * res.azimuths + k, (res.cosines - 1 - a) * res.azimuths + k);
-                            }
-                        }
-                    }
-                    Corruption::ZeroHalf => {
-                        for (c, x) in w.iter_mut().enumerate() {
-                            if (c % res.azimuths) as f64 + 0.5 > res.azimuths as f64 / 2.0 {
-                                *x = 0.0;
-                            }
-                        }
-                    }
-                }
+                corrupt(&mut w, how, res);
                 // Back to radiance per solid angle, as push_node expects.
                 let radiance: Vec<f64> = w
                     .iter()
@@ -262,17 +311,199 @@ impl RadianceGuide {
     fn node_radiance(&self, world: &World, ps: &Lanes, axis: DVec3, i: usize, j: usize) -> Vec<f64> {
         let (x, frame) = self.node_frame(axis, i, j);
         let res = self.res;
-        let mut out = Vec::with_capacity(res.cosines * res.azimuths);
-        for a in 0..res.cosines {
-            let mu = 0.5 * (self.mu_edges[a] + self.mu_edges[a + 1]);
-            for k in 0..res.azimuths {
-                let phi = PI * (k as f64 + 0.5) / res.azimuths as f64;
-                let s = (1.0 - mu * mu).max(0.0).sqrt();
-                let dir = frame.to_world(DVec3::new(s * phi.cos(), s * phi.sin(), mu)).normalize();
-                out.push(single_scattered(world, ps, &Ray::new(x, dir), axis));
+        (0..res.cosines * res.azimuths)
+            .map(|c| {
+                let dir = frame.to_world(self.cell_direction(c, 1.0)).normalize();
+                single_scattered(world, ps, &Ray::new(x, dir), axis)
+            })
+            .collect()
+    }
+
+    /// The direction of cell `c`'s centre in a node's local frame, with the azimuth's sign.
+    #[inline]
+    fn cell_direction(&self, c: usize, sign: f64) -> DVec3 {
+        let (a, k) = (c / self.res.azimuths, c % self.res.azimuths);
+        let mu = 0.5 * (self.mu_edges[a] + self.mu_edges[a + 1]);
+        let phi = sign * PI * (k as f64 + 0.5) / self.res.azimuths as f64;
+        let s = (1.0 - mu * mu).max(0.0).sqrt();
+        DVec3::new(s * phi.cos(), s * phi.sin(), mu)
+    }
+
+    /// Per constituent, the matrix `P[out·cells + in] = Σ_± p(ω_out·ω_in,±) ΔΩ_in/2` over the
+    /// two mirror halves of cell `in`, at the lanes' mean wavelength.
+    fn phase_matrices(&self, world: &World, wavelengths_nm: [f64; 4]) -> Vec<Vec<f64>> {
+        let cells = self.res.cosines * self.res.azimuths;
+        let lambda = wavelengths_nm.iter().sum::<f64>() / 4.0;
+        let dirs: Vec<(DVec3, DVec3)> = (0..cells)
+            .map(|c| (self.cell_direction(c, 1.0), self.cell_direction(c, -1.0)))
+            .collect();
+        world
+            .atmosphere
+            .constituents
+            .iter()
+            .map(|con| {
+                let mut m = vec![0.0; cells * cells];
+                for (o, (d_out, _)) in dirs.iter().enumerate() {
+                    for (i, (plus, minus)) in dirs.iter().enumerate() {
+                        let half = 0.5 * self.cell_solid_angle(i / self.res.azimuths);
+                        let p = con.phase.eval_at(d_out.dot(*plus).clamp(-1.0, 1.0), lambda)
+                            + con.phase.eval_at(d_out.dot(*minus).clamp(-1.0, 1.0), lambda);
+                        m[o * cells + i] = p * half;
+                    }
+                }
+                m
+            })
+            .collect()
+    }
+
+    /// The scattering density per unit opacity `Σ_c (σ_s,c/σ_t) ∫ p_c L dω'` of every cell at
+    /// a node of altitude index `i`, from the node's cell radiances `l` (lanes' means).
+    fn scattering_density(&self, world: &World, ps: &Lanes, phase: &[Vec<f64>], i: usize, l: &[f64]) -> Vec<f64> {
+        let atm = &world.atmosphere;
+        let cells = l.len();
+        let d = atm.densities(self.ground_radius + self.node_altitude(i).max(1.0));
+        let n = ps.k.count;
+        let sigma_t: f64 = (0..n).map(|c| ps.k.sigma_t[c].mean() * d[c]).sum();
+        let mut out = vec![0.0; cells];
+        if !(sigma_t > 0.0) {
+            return out;
+        }
+        for (c, m) in phase.iter().enumerate().take(n) {
+            let w = ps.k.sigma_s[c].mean() * d[c] / sigma_t;
+            if !(w > 0.0) {
+                continue;
+            }
+            for (o, x) in out.iter_mut().enumerate() {
+                let row = &m[o * cells..(o + 1) * cells];
+                *x += w * row.iter().zip(l).map(|(p, v)| p * v).sum::<f64>();
             }
         }
         out
+    }
+
+    /// The radiance of the next order at every cell centre of node `(i, j)`:
+    /// `∫ T J dτ` along the cell's ray through the table of scattering densities `density`.
+    fn node_transport(&self, world: &World, ps: &Lanes, axis: DVec3, i: usize, j: usize, density: &[f64]) -> Vec<f64> {
+        let atm = &world.atmosphere;
+        let (x, frame) = self.node_frame(axis, i, j);
+        let cells = self.res.cosines * self.res.azimuths;
+        let mean_k: [f64; MAX_CONSTITUENTS] =
+            std::array::from_fn(|c| if c < ps.k.count { ps.k.sigma_t[c].mean() } else { 0.0 });
+        (0..cells)
+            .map(|c| {
+                let dir = frame.to_world(self.cell_direction(c, 1.0)).normalize();
+                let ray = Ray::new(x, dir);
+                let Some(iv) = world.interval(&ray) else {
+                    return 0.0;
+                };
+                let len = iv.t1 - iv.t0;
+                let (mut tau, mut acc) = (0.0f64, 0.0);
+                let mut ta = iv.t0;
+                let (r0, mu0) = ray.origin_radius_mu();
+                let mut da = atm.densities(crate::math::ray::radius_mu(r0, mu0, ta).0);
+                for step in 1..=TRANSPORT_STEPS {
+                    let f = step as f64 / TRANSPORT_STEPS as f64;
+                    let tb = iv.t0 + len * f * f * f;
+                    let db = atm.densities(crate::math::ray::radius_mu(r0, mu0, tb).0);
+                    let dtau = approx_tau(atm, &ray, ta, tb, &da, &db, &mean_k);
+                    da = db;
+                    if dtau > 0.0 {
+                        let y = ray.at(0.5 * (ta + tb));
+                        let jv = self.lookup(density, y, axis, dir);
+                        acc += jv * (-tau).exp() * -(-dtau).exp_m1();
+                    }
+                    tau += dtau;
+                    ta = tb;
+                    if tau > 50.0 {
+                        break;
+                    }
+                }
+                acc
+            })
+            .collect()
+    }
+
+    /// A per-node, per-cell table's value at `x` towards `dir`: bilinear in the nodes, constant
+    /// in the cell.
+    fn lookup(&self, table: &[f64], x: DVec3, axis: DVec3, dir: DVec3) -> f64 {
+        let (nodes, w, frame) = self.neighbours(x, axis);
+        let cell = self.cell_of(frame.to_local(dir));
+        let cells = self.res.cosines * self.res.azimuths;
+        nodes
+            .iter()
+            .zip(&w)
+            .map(|(&n, &wn)| if wn > 0.0 { wn * table[n * cells + cell] } else { 0.0 })
+            .sum()
+    }
+
+    /// The guide's estimate of where along segment `iv` of `ray` collisions send light back
+    /// along the ray: `σ_t T(t0, t) J̃(x(t), ray.dir)` (lanes' means; the lights mixed by their
+    /// pmf) at [`DISTANCE_BINS`]` + 1` edges spaced quadratically from the segment's start,
+    /// as a piecewise-linear density in `t`.
+    pub fn segment_importance(
+        &self,
+        world: &World,
+        k: &Coefficients,
+        ray: &Ray,
+        iv: crate::atmosphere::AtmosphereInterval,
+    ) -> SegmentImportance {
+        let atm = &world.atmosphere;
+        let mut out = SegmentImportance {
+            t: [0.0; DISTANCE_BINS + 1],
+            v: [0.0; DISTANCE_BINS + 1],
+            cum: [0.0; DISTANCE_BINS + 1],
+        };
+        let len = iv.t1 - iv.t0;
+        let (r0, mu0) = ray.origin_radius_mu();
+        let mean_k: [f64; MAX_CONSTITUENTS] =
+            std::array::from_fn(|c| if c < k.count { k.sigma_t[c].mean() } else { 0.0 });
+        let mut tau = 0.0;
+        let mut d_prev = [0.0; MAX_CONSTITUENTS];
+        for e in 0..=DISTANCE_BINS {
+            let f = e as f64 / DISTANCE_BINS as f64;
+            let t = iv.t0 + len * f * f;
+            let (r, _) = crate::math::ray::radius_mu(r0, mu0, t);
+            let d = atm.densities(r);
+            if e > 0 {
+                tau += approx_tau(atm, ray, out.t[e - 1], t, &d_prev, &d, &mean_k);
+            }
+            d_prev = d;
+            out.t[e] = t;
+            let sigma_t: f64 = (0..k.count).map(|c| mean_k[c] * d[c]).sum();
+            let y = ray.at(t);
+            let g: f64 = self
+                .lights
+                .iter()
+                .enumerate()
+                .map(|(li, lg)| world.light_pmf(li) * self.lookup(&lg.density, y, lg.axis, ray.dir))
+                .sum();
+            let v = sigma_t * (-tau).exp() * g;
+            out.v[e] = if v.is_finite() && v > 0.0 { v } else { 0.0 };
+            if e > 0 {
+                out.cum[e] = out.cum[e - 1] + 0.5 * (out.v[e - 1] + out.v[e]) * (t - out.t[e - 1]);
+            }
+        }
+        out
+    }
+
+    /// The cell (`μ` row, `|φ|` column, flat) of a direction in a node's local frame.
+    #[inline]
+    fn cell_of(&self, l: DVec3) -> usize {
+        let res = self.res;
+        let mu = l.z.clamp(-1.0, 1.0);
+        let v = mu.signum() * mu.abs().sqrt();
+        let a = (((v + 1.0) * 0.5 * res.cosines as f64) as usize).min(res.cosines - 1);
+        // Rounding at an edge: the cell whose edges hold μ.
+        let a = if mu < self.mu_edges[a] && a > 0 {
+            a - 1
+        } else if mu > self.mu_edges[a + 1] && a + 1 < res.cosines {
+            a + 1
+        } else {
+            a
+        };
+        let phi = l.y.atan2(l.x).abs();
+        let k = ((phi / PI * res.azimuths as f64) as usize).min(res.azimuths - 1);
+        a * res.azimuths + k
     }
 
     /// Appends one node's distribution from its cells' radiance (per solid angle).
@@ -377,21 +608,8 @@ impl RadianceGuide {
         let mut p = 0.0;
         for (li, lg) in self.lights.iter().enumerate() {
             let (nodes, w, frame) = self.neighbours(x, lg.axis);
-            let l = frame.to_local(dir);
-            let mu = l.z.clamp(-1.0, 1.0);
-            let v = mu.signum() * mu.abs().sqrt();
-            let a = (((v + 1.0) * 0.5 * res.cosines as f64) as usize).min(res.cosines - 1);
-            // Rounding at an edge: the cell whose edges hold μ.
-            let a = if mu < self.mu_edges[a] && a > 0 {
-                a - 1
-            } else if mu > self.mu_edges[a + 1] && a + 1 < res.cosines {
-                a + 1
-            } else {
-                a
-            };
-            let phi = l.y.atan2(l.x).abs();
-            let k = ((phi / PI * res.azimuths as f64) as usize).min(res.azimuths - 1);
-            let cell = a * res.azimuths + k;
+            let cell = self.cell_of(frame.to_local(dir));
+            let a = cell / res.azimuths;
             let mut pl = 0.0;
             for (n, &wn) in nodes.iter().zip(&w) {
                 if wn > 0.0 {
@@ -401,6 +619,126 @@ impl RadianceGuide {
             p += world.light_pmf(li) * pl / self.cell_solid_angle(a);
         }
         p
+    }
+}
+
+/// The optical depth (at extinctions `k` per unit density) of `[ta, tb]` on `ray` from the
+/// densities `da`, `db` at its ends: each constituent's density taken as exponential in
+/// distance between them (their logarithmic mean) — a guide's estimate, cheap beside a Chapman
+/// column. Where the ray's closest approach to the centre lies inside (the density peaks
+/// there, not at an end), or a density is 0 at one end only (a layer's edge), the exact column.
+fn approx_tau(
+    atm: &crate::atmosphere::Atmosphere,
+    ray: &Ray,
+    ta: f64,
+    tb: f64,
+    da: &[f64; MAX_CONSTITUENTS],
+    db: &[f64; MAX_CONSTITUENTS],
+    k: &[f64; MAX_CONSTITUENTS],
+) -> f64 {
+    let perigee = -ray.origin.dot(ray.dir);
+    let n = atm.constituents.len();
+    let edge = (0..n).any(|c| (da[c] > 0.0) != (db[c] > 0.0));
+    if (perigee > ta && perigee < tb) || edge {
+        let col = atm.columns(ray, ta, tb);
+        return (0..n).map(|c| k[c] * col[c]).sum();
+    }
+    let dt = tb - ta;
+    (0..n)
+        .map(|c| {
+            let (a, b) = (da[c], db[c]);
+            let mean = if a > 0.0 && b > 0.0 && (a - b).abs() > 1e-9 * a {
+                (a - b) / (a / b).ln()
+            } else {
+                0.5 * (a + b)
+            };
+            k[c] * mean * dt
+        })
+        .sum()
+}
+
+/// A piecewise-linear density in distance along one segment, from the guide's estimate of
+/// the light collisions there send back along the ray.
+#[derive(Clone, Copy, Debug)]
+pub struct SegmentImportance {
+    /// Edges (distance along the ray).
+    t: [f64; DISTANCE_BINS + 1],
+    /// The unnormalised density at the edges.
+    v: [f64; DISTANCE_BINS + 1],
+    /// Its integral from the first edge.
+    cum: [f64; DISTANCE_BINS + 1],
+}
+
+impl SegmentImportance {
+    /// The density's integral (0: nothing to guide by).
+    #[inline]
+    pub fn total(&self) -> f64 {
+        self.cum[DISTANCE_BINS]
+    }
+
+    /// Draws a distance from one uniform number (`None` where the total is 0).
+    pub fn sample(&self, u: f64) -> Option<f64> {
+        let total = self.total();
+        if !(total > 0.0) {
+            return None;
+        }
+        let target = u * total;
+        let b = self.cum[1..].partition_point(|&c| c <= target).min(DISTANCE_BINS - 1);
+        // Skip empty bins rounding may land on.
+        let b = (b..DISTANCE_BINS)
+            .find(|&i| self.cum[i + 1] > self.cum[i])
+            .or_else(|| (0..b).rev().find(|&i| self.cum[i + 1] > self.cum[i]))?;
+        let mass = self.cum[b + 1] - self.cum[b];
+        let xi = ((target - self.cum[b]) / mass).clamp(0.0, 1.0);
+        let (va, vb) = (self.v[b], self.v[b + 1]);
+        // Inverse of the linear density's CDF on [0, 1], in the form without cancellation.
+        let x = if va + vb > 0.0 {
+            let root = (va * va + xi * (vb * vb - va * va)).max(0.0).sqrt();
+            if va + root > 0.0 {
+                xi * (va + vb) / (va + root)
+            } else {
+                xi
+            }
+        } else {
+            xi
+        };
+        let (ta, tb) = (self.t[b], self.t[b + 1]);
+        Some((ta + x.clamp(0.0, 1.0) * (tb - ta)).clamp(ta, tb))
+    }
+
+    /// The density (m⁻¹) of [`SegmentImportance::sample`] at `t` (0 outside the segment).
+    pub fn pdf(&self, t: f64) -> f64 {
+        let total = self.total();
+        if !(total > 0.0) || !(t >= self.t[0] && t <= self.t[DISTANCE_BINS]) {
+            return 0.0;
+        }
+        let b = self.t[1..].partition_point(|&e| e < t).min(DISTANCE_BINS - 1);
+        let (ta, tb) = (self.t[b], self.t[b + 1]);
+        if !(tb > ta) {
+            return 0.0;
+        }
+        let x = ((t - ta) / (tb - ta)).clamp(0.0, 1.0);
+        (self.v[b] + x * (self.v[b + 1] - self.v[b])) / total
+    }
+}
+
+/// Applies a [`Corruption`] to one node's cells (row-major in `μ`).
+fn corrupt(w: &mut [f64], how: Corruption, res: GuideResolution) {
+    match how {
+        Corruption::FlipCosine => {
+            for a in 0..res.cosines / 2 {
+                for k in 0..res.azimuths {
+                    w.swap(a * res.azimuths + k, (res.cosines - 1 - a) * res.azimuths + k);
+                }
+            }
+        }
+        Corruption::ZeroHalf => {
+            for (c, x) in w.iter_mut().enumerate() {
+                if (c % res.azimuths) as f64 + 0.5 > res.azimuths as f64 / 2.0 {
+                    *x = 0.0;
+                }
+            }
+        }
     }
 }
 

@@ -135,3 +135,99 @@ fn guide_points_at_the_lit_shell() {
     let f = mean_dir(&guide.corrupted(Corruption::FlipCosine));
     assert!(f.z < 0.0, "flipped guide's mean direction {f:?}");
 }
+
+/// The segment-importance sampler (piecewise linear in distance over quadratically spaced
+/// edges) against its own density on three segments at −12°: the zenith from the ground (the
+/// camera ray of a twilight sky), a horizontal ray at 10 km towards the star (through the lit
+/// shell) and a ray from 30 km 45° down away from it (onto the ground). The density integrates to
+/// one, and the same samples reject the uniform density in distance.
+#[test]
+fn segment_importance_passes_chi_square() {
+    let scene = fig8(-12.0);
+    let world = &scene.world;
+    let guide = RadianceGuide::build(world, [550.0; 4], SMALL);
+    let k = world.atmosphere.coefficients(&SampledWavelengths::monochromatic(550.0));
+    let s = world.lights()[0].direction();
+    let rays = [(1.0, 90.0, 0.0), (10_000.0, 0.0, 0.0), (30_000.0, -45.0, 180.0)];
+    let alpha = sidak_alpha(0.01, rays.len());
+    for (n, &(h, el, az)) in rays.iter().enumerate() {
+        let x = point(world, h, 0.0);
+        let frame = local_frame(x.normalize(), s);
+        let (e, a) = (f64::to_radians(el), f64::to_radians(az));
+        let ray = Ray::new(
+            x,
+            frame.to_world(DVec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin())),
+        );
+        let iv = world.interval(&ray).unwrap();
+        let imp = guide.segment_importance(world, &k, &ray, iv);
+        assert!(imp.total() > 0.0, "ray {n}: nothing to guide by");
+        let total = crate::math::quadrature::integrate(|t| imp.pdf(t), iv.t0, iv.t1, 1e-10, 0.0);
+        assert!((total - 1.0).abs() < 1e-6, "ray {n}: ∫pdf = {total}");
+        let mut st = Stream::new(9, n as u64, 2);
+        let samples: Vec<[f64; 2]> = (0..100_000)
+            .map(|_| {
+                let t = imp.sample(st.uniform()).unwrap();
+                assert!(t >= iv.t0 && t <= iv.t1 && imp.pdf(t) > 0.0, "ray {n}: t = {t}");
+                [t, 0.5]
+            })
+            .collect();
+        let chi2 = Chi2::line([iv.t0, iv.t1], 41);
+        chi2.assert_fits(
+            &samples,
+            |t, _| imp.pdf(t),
+            alpha,
+            &format!("segment importance, ray {n}"),
+        );
+        assert!(chi2.p_value(&samples, |_, _| 1.0 / (iv.t1 - iv.t0)) < 1e-6, "ray {n}");
+    }
+}
+
+/// The higher orders' transport integrates a table along each cell's ray with the optical
+/// depth estimated from the densities at the steps' ends: with a scattering density of 1
+/// everywhere, `∫ T J dτ` must be the ray's opacity `1 − e^{−τ}` from the exact columns — on
+/// every cell of nodes at the ground, 5 km, 30 km and 90 km, at the terminator and in deep
+/// shadow; within 10 % (1e-3 absolute where the ray is nearly transparent; measured 7.2 %, on
+/// upward rays through the aerosol layer's edge, where the density is not exponential in
+/// distance). A transport with the transmittance at the wrong end of a step, or the step
+/// lengths summed wrongly, is off by far more on the dense near-horizontal rays.
+#[test]
+fn transport_integrates_the_opacity() {
+    let scene = fig8(-12.0);
+    let world = &scene.world;
+    let wl = SampledWavelengths {
+        lambda: [550.0; 4],
+        pdf: [1.0; 4],
+    };
+    let ps = Lanes {
+        wl,
+        k: world.atmosphere.coefficients(&wl),
+    };
+    let guide = RadianceGuide::build_orders(world, [550.0; 4], SMALL, 1);
+    let axis = world.lights()[0].direction();
+    let cells = SMALL.cosines * SMALL.azimuths;
+    let ones = vec![1.0; SMALL.altitudes * SMALL.star_angles * cells];
+    const TOLERANCE: f64 = 0.1;
+    let mut worst: f64 = 0.0;
+    for i in [0, 3, 6, 8] {
+        for j in [12, 18] {
+            let got = guide.node_transport(world, &ps, axis, i, j, &ones);
+            let (x, frame) = guide.node_frame(axis, i, j);
+            for (c, &g) in got.iter().enumerate() {
+                let dir = frame.to_world(guide.cell_direction(c, 1.0)).normalize();
+                let ray = Ray::new(x, dir);
+                let iv = world.interval(&ray).unwrap();
+                let want = -(-world.atmosphere.optical_depth(&ray, iv.t0, iv.t1, &ps.k)[0]).exp_m1();
+                let err = (g - want).abs();
+                assert!(
+                    err <= (TOLERANCE * want).max(1e-3),
+                    "node ({i}, {j}), cell {c}: transport {g}, opacity {want}"
+                );
+                worst = worst.max(err / want.max(1e-3));
+            }
+        }
+    }
+    println!(
+        "largest relative error of the transport's opacity: {:.2} %",
+        100.0 * worst
+    );
+}

@@ -108,6 +108,18 @@ pub struct Guided {
     /// `f/q ≤ f/((1 − α_g) p)` compounds along a path that keeps leaving the guide's lobe, which
     /// made rare, bright deep-twilight paths heavier-tailed when every vertex was guided.
     pub max_depth: u32,
+    /// NEE along the segments that leave guided vertices (and the camera ray) draws its
+    /// distance with `shadow-aware-product` where the path's sampler is `shadow-aware`: a
+    /// guided direction heads for the lit shell near the terminator, where the star's
+    /// transmittance varies by orders of magnitude along the segment. Elsewhere the plain
+    /// sampler, which is cheaper.
+    pub product_nee: bool,
+    /// Probability α_d of drawing a guided segment's collision from the guide's estimate of
+    /// where collisions send light back along it ([`crate::guide::SegmentImportance`],
+    /// forced inside the segment) instead of by free flight (in [0, 1); 0 is free flight
+    /// alone). Applies on the first `max_depth` segments, where the vertices are guided: a
+    /// free flight rarely carries a path up to the thin air that sees the lit shell.
+    pub distance_fraction: f64,
     /// The precomputed table (shared by all threads and by copies of the integrator).
     pub table: std::sync::Arc<crate::guide::RadianceGuide>,
 }

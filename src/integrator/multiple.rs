@@ -41,6 +41,9 @@ use crate::spectral::SampledSpectrum;
 use crate::world::World;
 use std::f64::consts::PI;
 
+/// Russian roulette's lowest survival probability on guided paths (see `multiple_scattering`).
+pub const RR_FLOOR_GUIDED: f64 = 0.2;
+
 /// The previous medium vertex, for the MIS weight of a phase-sampled ray that reaches a light.
 #[derive(Clone, Copy)]
 struct PhaseVertex {
@@ -48,6 +51,8 @@ struct PhaseVertex {
     ray: Ray,
     iv: crate::atmosphere::AtmosphereInterval,
     t: f64,
+    /// The NEE distance sampler of that segment.
+    sampler: DistanceSamplerKind,
     /// `q·p_ff,k(t)·p_phase,k(ω)` of the collision and direction, per wavelength.
     p_b: SampledSpectrum,
 }
@@ -83,6 +88,21 @@ pub fn multiple_scattering(
     } = *settings;
     let guide_all = guide.as_ref().map(|g| (&*g.table, g.fraction));
     let guide_depth = guide.as_ref().map_or(0, |g| g.max_depth);
+    // Russian roulette's lowest survival probability: none for the baseline; with the guide
+    // a path's throughput says little of what it will find (a guided direction towards the lit
+    // shell has a small `f/p` and a bright future), so survival is never below RR_FLOOR_GUIDED.
+    let rr_floor = if guide.is_some() { RR_FLOOR_GUIDED } else { 0.0 };
+    // The guided collision's share on segment `d` (0 beyond the guided vertices).
+    let distance_share = |d: u32| match guide {
+        Some(g) if d <= g.max_depth => g.distance_fraction,
+        _ => 0.0,
+    };
+    // Segments 1..=product_depth (the camera ray and those after guided vertices) use the
+    // product sampler for NEE.
+    let product_depth = match guide {
+        Some(g) if g.product_nee && sampler == DistanceSamplerKind::ShadowAware => g.max_depth + 1,
+        _ => 0,
+    };
     let albedo = world.ground.albedo();
     let mut out = Layers::default();
     // f/p_hero and p_k/p_hero of the path so far.
@@ -112,6 +132,11 @@ pub fn multiple_scattering(
             lobe: star_directed,
             guide: if depth <= guide_depth { guide_all } else { None },
         };
+        let sampler = if depth <= product_depth {
+            DistanceSamplerKind::ShadowAwareProduct
+        } else {
+            sampler
+        };
         let Some(iv) = world.interval(&ray) else {
             // A camera ray that misses the atmosphere (from orbit) sees the background itself.
             if depth == 1
@@ -124,13 +149,22 @@ pub fn multiple_scattering(
             }
             break;
         };
+        // A guided collision (share a_d, forced inside the segment) or free flight (1 − a_d,
+        // which may also pass the segment): the collision density is
+        // `a_d p_g(t) + (1 − a_d) p_ff(t)`, the pass probability `(1 − a_d) T`.
+        let a_d = distance_share(depth);
+        let importance = match (guide, a_d > 0.0) {
+            (Some(g), true) => Some(g.table.segment_importance(world, &ps.k, &ray, iv)),
+            _ => None,
+        };
+        let a_next = distance_share(depth + 1);
         // Decide first with what probability the path continues past a collision on this
         // segment (Russian roulette from the third vertex; 0 on the last), so that the NEE
         // weight knows the competing strategy's odds.
         let q = if depth == max_depth {
             0.0
         } else if depth >= 3 {
-            (beta / r.mean()).0.iter().fold(0.0f64, |a, &b| a.max(b)).min(1.0)
+            (beta / r.mean()).0.iter().fold(rr_floor, |a, &b| a.max(b)).min(1.0)
         } else {
             1.0
         };
@@ -149,7 +183,18 @@ pub fn multiple_scattering(
         // Next-event estimation of a light along this segment.
         if let Some(n) = segment_nee(world, sampler, &ray, iv, ps, omega_u, u_nee, full.as_ref()) {
             let competing = if light_mis { q } else { 0.0 };
-            let p_escape = n.p_escape_with(mixture.density(world, n.x, n.omega, n.p_phase, n.sigma_s));
+            let p_dir = mixture.density(world, n.x, n.omega, n.p_phase, n.sigma_s);
+            let p_escape = match &importance {
+                // Ω (a_d p_g + (1 − a_d) p_ff) p_dir (1 − a_next) T★.
+                Some(imp) => {
+                    let pg = n.solid_angle * imp.pdf(n.t);
+                    SampledSpectrum::from_fn(|k| {
+                        ((1.0 - a_d) * n.escape_pre[k] + a_d * pg) * p_dir[k] * (1.0 - a_next) * n.t_light[k]
+                    })
+                }
+                None if a_next > 0.0 => n.p_escape_with(p_dir) * (1.0 - a_next),
+                None => n.p_escape_with(p_dir),
+            };
             let denom = mis.combine(r * (n.p_nee + p_escape * competing));
             if denom > 0.0 {
                 add(&mut out, depth, beta * n.f / denom);
@@ -174,11 +219,28 @@ pub fn multiple_scattering(
         }
         let survives = q > 0.0 && u_rr < q;
 
-        // The path's own collision: free flight with the hero's extinction.
-        let tau_target = -(-u_ff).ln_1p();
+        // The path's own collision: free flight with the hero's extinction, or (share a_d)
+        // from the guide's importance along the segment.
         let full = full.expect("computed whenever the path flies");
         let tau_full = Atmosphere::tau_from_columns(&full, &ps.k);
-        match atm.invert_in_segment(ra, mua, iv.t1 - iv.t0, &full, tau_target, &weights_h) {
+        let collision = match &importance {
+            Some(imp) if u_ff < a_d => match imp.sample(u_ff / a_d) {
+                Some(t) => {
+                    let s = (t - iv.t0).clamp(0.0, iv.t1 - iv.t0);
+                    Some((s, atm.columns_r_mu(ra, mua, s)))
+                }
+                // Nothing to guide by: this share of the strategy finds nothing.
+                None => break,
+            },
+            _ => {
+                let u = if a_d > 0.0 { (u_ff - a_d) / (1.0 - a_d) } else { u_ff };
+                let tau_target = -(-u).ln_1p();
+                atm.invert_in_segment(ra, mua, iv.t1 - iv.t0, &full, tau_target, &weights_h)
+            }
+        };
+        // The probability of passing the segment, over T.
+        let pass = 1.0 - a_d;
+        match collision {
             Some((s, col)) => {
                 if !survives {
                     break;
@@ -191,6 +253,13 @@ pub fn multiple_scattering(
                 let d = atm.densities(x.length());
                 let (sigma_s, sigma_t) = Atmosphere::sigma_from_densities(&d, &ps.k);
                 let p_ff = sigma_t * tau.exp_neg();
+                let p_ff = match &importance {
+                    Some(imp) => {
+                        let pg = imp.pdf(t);
+                        SampledSpectrum::from_fn(|k| (1.0 - a_d) * p_ff[k] + a_d * pg)
+                    }
+                    None => p_ff,
+                };
                 if sigma_s[0] <= 0.0 || p_ff[0] <= 0.0 {
                     break;
                 }
@@ -219,7 +288,13 @@ pub fn multiple_scattering(
                 let p = p_ff * p_dir;
                 beta = beta * tau.exp_neg() * f / p[0];
                 r = r * p / p[0];
-                phase_vertex = Some(PhaseVertex { ray, iv, t, p_b: p * q });
+                phase_vertex = Some(PhaseVertex {
+                    ray,
+                    iv,
+                    t,
+                    sampler,
+                    p_b: p * q,
+                });
                 ray = Ray::new(x, dir);
             }
             None if iv.hits_ground => {
@@ -228,9 +303,9 @@ pub fn multiple_scattering(
                     break;
                 }
                 beta = beta / q;
-                // No collision on this segment: probability T_k for each hero k.
+                // No collision on this segment: probability (1 − a_d) T_k for each hero k.
                 let tr = tau_full.exp_neg();
-                beta *= tr / tr[0];
+                beta *= tr / (pass * tr[0]);
                 r = r * tr / tr[0];
                 let (x, n) = world.ground.surface_frame(ray.at(iv.t1));
                 let (omega_u, u_bounce) = (st.uniform2(), st.uniform2());
@@ -255,10 +330,11 @@ pub fn multiple_scattering(
                 // path had one event fewer than this segment's depth.
                 if light_mis && let Some(pv) = phase_vertex {
                     let tr = tau_full.exp_neg();
-                    let (beta, r) = (beta * tr / tr[0], r * tr / tr[0]);
+                    let (beta, r) = (beta * tr / (pass * tr[0]), r * tr / tr[0]);
+                    let tr = tr * pass;
                     for (li, light) in world.lights().iter().enumerate() {
                         if light.contains(ray.dir) {
-                            let ratio = p_nee_over_p_b(world, sampler, ps, &pv, li, ray.dir, tr);
+                            let ratio = p_nee_over_p_b(world, ps, &pv, li, ray.dir, tr);
                             let denom = mis.combine(r * (SampledSpectrum::splat(1.0) + ratio));
                             if denom > 0.0 {
                                 add(
@@ -454,7 +530,6 @@ impl DirectionMixture<'_> {
 /// `p_A = P_light p_nee(t|ω)/Ω`, `p_B = q p_ff p_phase T_escape`.
 fn p_nee_over_p_b(
     world: &World,
-    sampler: DistanceSamplerKind,
     ps: &PathSpectra,
     pv: &PhaseVertex,
     li: usize,
@@ -462,7 +537,7 @@ fn p_nee_over_p_b(
     escape: SampledSpectrum,
 ) -> SampledSpectrum {
     let atm = &world.atmosphere;
-    let prep = PreparedDistance::new(sampler, atm, &ps.k, &pv.ray, pv.iv, omega, world.shadow_radius());
+    let prep = PreparedDistance::new(pv.sampler, atm, &ps.k, &pv.ray, pv.iv, omega, world.shadow_radius());
     let p_a = prep.pdf(atm, &ps.k, &pv.ray, pv.t) * world.light_pmf(li) / world.lights()[li].solid_angle();
     let p_b = pv.p_b * escape;
     SampledSpectrum::from_fn(|k| if p_b[k] > 0.0 { p_a[k] / p_b[k] } else { 0.0 })

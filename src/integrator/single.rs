@@ -42,6 +42,9 @@ pub struct NeeSample {
     pub t_light: SampledSpectrum,
     /// The mixture's scattering coefficient at the collision.
     pub sigma_s: SampledSpectrum,
+    /// The collision's distance along the ray and the light's solid angle.
+    pub t: f64,
+    pub solid_angle: f64,
 }
 
 impl NeeSample {
@@ -126,6 +129,11 @@ pub fn segment_nee(
         return None;
     }
     let ds = prep.sample(atm, &ps.k, ray, u)?;
+    // A hero density that rounds to 0 (a sample on the atmosphere's top edge, where the
+    // density is evaluated just outside): such a draw has no weight to give.
+    if !(ds.pdf[0] > 0.0) {
+        return None;
+    }
     let x = ray.at(ds.t);
 
     // Trace the light's visibility against the ground, then its transmittance.
@@ -165,5 +173,7 @@ pub fn segment_nee(
         escape_pre,
         t_light,
         sigma_s,
+        t: ds.t,
+        solid_angle: omega_sr,
     })
 }

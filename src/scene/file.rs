@@ -354,6 +354,16 @@ pub struct RenderSection {
     /// `"guided"`, `"twilight"`: the guide draws directions at the first this many scattering
     /// vertices of a path (≥ 1).
     pub guide_max_depth: u32,
+    /// `"guided"`, `"twilight"`: NEE along the segments after guided vertices (and the camera
+    /// ray) samples its distance with `shadow-aware-product` when `sampler = "shadow-aware"`.
+    pub guide_product_nee: bool,
+    /// `"guided"`, `"twilight"`: scattering orders summed in the guide's table (1–4; 1 is the
+    /// single-scattered radiance alone).
+    pub guide_orders: u32,
+    /// `"guided"`, `"twilight"`: probability of drawing a collision on the first
+    /// `guide_max_depth` segments from the guide's importance along the segment instead of by
+    /// free flight (in [0, 1); 0 is free flight alone).
+    pub guide_distance_fraction: f64,
 }
 impl Default for RenderSection {
     fn default() -> Self {
@@ -364,9 +374,12 @@ impl Default for RenderSection {
             ms_estimator: MsEstimator::Baseline,
             star_directed_fraction: 0.3,
             star_directed_g: 0.9,
-            guide_fraction: 0.5,
+            guide_fraction: 0.6,
             guide_resolution: [16, 48, 32, 12],
-            guide_max_depth: 2,
+            guide_max_depth: 32,
+            guide_product_nee: true,
+            guide_orders: 3,
+            guide_distance_fraction: 0.7,
             sampler: DistanceSamplerKind::ShadowAware,
             mis: HeroMis::Balance,
             wavelength_nm: None,
@@ -746,6 +759,18 @@ impl SceneFile {
             "render.guide_max_depth",
             r.guide_max_depth,
             "must be at least 1",
+        )?;
+        check(
+            (0.0..1.0).contains(&r.guide_distance_fraction),
+            "render.guide_distance_fraction",
+            r.guide_distance_fraction,
+            "must be in [0, 1)",
+        )?;
+        check(
+            (1..=4).contains(&r.guide_orders),
+            "render.guide_orders",
+            r.guide_orders,
+            "must be 1–4",
         )?;
         let [na, ns, nc, nz] = r.guide_resolution;
         check(

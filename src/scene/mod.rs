@@ -42,13 +42,15 @@ fn guide_for(world: &World, rs: &RenderSection, reuse: Option<&Arc<RadianceGuide
         azimuths: z,
     };
     let wl = rs.wavelength_nm.map_or(GUIDE_WAVELENGTHS_NM, |l| [l; 4]);
+    let orders = rs.guide_orders as usize;
     if let Some(g) = reuse
         && g.resolution() == res
         && g.wavelengths_nm == wl
+        && g.orders == orders
     {
         return Arc::clone(g);
     }
-    Arc::new(RadianceGuide::build(world, wl, res))
+    Arc::new(RadianceGuide::build_orders(world, wl, res, orders))
 }
 
 /// A scene error: one line naming where it happened and what is allowed.
@@ -269,6 +271,8 @@ impl Scene {
                     MsEstimator::Guided | MsEstimator::Twilight => Some(Guided {
                         fraction: rs.guide_fraction,
                         max_depth: rs.guide_max_depth,
+                        product_nee: rs.guide_product_nee,
+                        distance_fraction: rs.guide_distance_fraction,
                         table: guide_for(&world, rs, reuse),
                     }),
                 },
@@ -364,6 +368,9 @@ impl Scene {
         f.render.guide_fraction = d.guide_fraction;
         f.render.guide_resolution = d.guide_resolution;
         f.render.guide_max_depth = d.guide_max_depth;
+        f.render.guide_product_nee = d.guide_product_nee;
+        f.render.guide_orders = d.guide_orders;
+        f.render.guide_distance_fraction = d.guide_distance_fraction;
         f.render.sampler = DistanceSamplerKind::ShadowAware;
         f.render.spp = 1;
         f.render.seed = 0;

@@ -91,10 +91,16 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
     );
     // The guide: its share and grid reach the integrator; the twilight mixture has both.
     let guide = |s: &Scene| match &s.integrator {
-        Integrator::Multiple(m) => m
-            .guide
-            .as_ref()
-            .map(|g| (g.fraction, g.max_depth, g.table.resolution())),
+        Integrator::Multiple(m) => m.guide.as_ref().map(|g| {
+            (
+                g.fraction,
+                g.max_depth,
+                g.table.resolution(),
+                g.table.orders,
+                g.distance_fraction,
+                g.product_nee,
+            )
+        }),
         Integrator::Single(_) => panic!("single"),
     };
     let small = "render.guide_resolution=[4, 6, 8, 3]";
@@ -102,6 +108,9 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
         "render.ms_estimator=guided",
         "render.guide_fraction=0.6",
         "render.guide_max_depth=5",
+        "render.guide_orders=2",
+        "render.guide_distance_fraction=0.25",
+        "render.guide_product_nee=false",
         small,
     ])
     .unwrap();
@@ -111,11 +120,14 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
         cosines: 8,
         azimuths: 3,
     };
-    assert_eq!((guide(&g), star(&g)), (Some((0.6, 5, res)), None));
+    assert_eq!((guide(&g), star(&g)), (Some((0.6, 5, res, 2, 0.25, false)), None));
     let t = multiple(&["render.ms_estimator=twilight", small]).unwrap();
     assert_eq!(
         (guide(&t), star(&t)),
-        (Some((0.5, 2, res)), Some(StarLobe { fraction: 0.3, g: 0.9 }))
+        (
+            Some((0.6, 32, res, 3, 0.7, true)),
+            Some(StarLobe { fraction: 0.3, g: 0.9 })
+        )
     );
     assert_eq!(guide(&multiple(&["render.ms_estimator=star-directed"]).unwrap()), None);
     assert_eq!(g.reference_key(), multiple(&[]).unwrap().reference_key());
@@ -144,11 +156,23 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
             "render.guide_resolution",
             "1–128",
         ),
+        ("render.guide_orders=0", "render.guide_orders", "1–4"),
+        ("render.guide_orders=5", "render.guide_orders", "1–4"),
+        (
+            "render.guide_distance_fraction=1.0",
+            "render.guide_distance_fraction",
+            "[0, 1)",
+        ),
+        (
+            "render.guide_distance_fraction=-0.1",
+            "render.guide_distance_fraction",
+            "[0, 1)",
+        ),
     ] {
         let e = multiple(&["render.ms_estimator=guided", set]).unwrap_err().0;
         assert!(e.contains(key) && e.contains(allowed), "{set}: {e}");
     }
-    let e = multiple(&["render.ms_estimator=twilight", "render.guide_fraction=0.8", small])
+    let e = multiple(&["render.ms_estimator=twilight", "render.guide_fraction=0.75", small])
         .unwrap_err()
         .0;
     assert!(e.contains("render.guide_fraction") && e.contains("below 0.7"), "{e}");
