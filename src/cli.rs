@@ -272,8 +272,8 @@ pub struct TwilightArgs {
     #[arg(long, requires = "date")]
     pub no_refraction: bool,
     /// Multiple-scattering estimator of the sweep (overrides render.ms_estimator): baseline,
-    /// star-directed, guided or twilight (the default: the sweep is about deep twilight).
-    #[arg(long, default_value = "twilight", value_parser = MsEstimator::parse)]
+    /// star-directed, guided (the default) or twilight.
+    #[arg(long, default_value = "guided", value_parser = MsEstimator::parse)]
     pub ms_estimator: MsEstimator,
     /// Leave out the night sky's own light (airglow, starlight and zodiacal light), which the
     /// sweep otherwise adds to a scene without a [night] table — so that the curves level off
@@ -341,6 +341,10 @@ pub struct CompareArgs {
     /// Render-time budget per technique (seconds, at most 1e6).
     #[arg(long, default_value_t = 10.0, value_parser = parse_seconds, allow_negative_numbers = true)]
     pub seconds: f64,
+    /// Compare these comma-separated multiple-scattering estimators (e.g. baseline,guided)
+    /// instead of distance samplers; the scene's integrator must be multiple.
+    #[arg(long)]
+    pub estimators: Option<String>,
     /// Output directory (created if missing).
     #[arg(long, default_value = "compare")]
     pub out: PathBuf,

@@ -429,9 +429,29 @@ fn run_converge(a: ConvergeArgs) -> Result<(), dusk::CliError> {
 }
 
 fn run_compare(a: CompareArgs) -> Result<(), dusk::CliError> {
+    use dusk::study::compare::Technique;
     let (scene, samplers) = study_setup(&a.study)?;
+    let techniques: Vec<Technique> = match &a.estimators {
+        None => samplers.into_iter().map(Technique::Sampler).collect(),
+        Some(list) => {
+            if scene.integrator.kind() != dusk::integrator::IntegratorKind::Multiple {
+                return Err(dusk::CliError::input(
+                    "--estimators: the scene's render.integrator must be multiple".to_string(),
+                ));
+            }
+            let mut out = Vec::new();
+            for name in list.split(',').map(str::trim) {
+                let e = dusk::integrator::MsEstimator::parse(name)
+                    .map_err(|e| dusk::CliError::input(format!("--estimators: {e}")))?;
+                if !out.contains(&Technique::Estimator(e)) {
+                    out.push(Technique::Estimator(e));
+                }
+            }
+            out
+        }
+    };
     prepare_dir(&a.out)?;
-    let entries = dusk::study::compare::compare(&scene, &samplers, a.seconds, &a.out, a.study.reference.as_deref())
+    let entries = dusk::study::compare::compare(&scene, &techniques, a.seconds, &a.out, a.study.reference.as_deref())
         .map_err(dusk::CliError::failure)?;
     for e in &entries {
         println!(

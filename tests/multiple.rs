@@ -18,7 +18,8 @@ const LINES: [(f64, f64, f64, f64); 8] = [
 ];
 
 /// The multiple-scattering integrator stopped after one event is the single-scattering
-/// estimator, sample for sample: the same random numbers give the same bits (a regression
+/// estimator, sample for sample (the baseline with `shadow-aware`, the guided default with
+/// `shadow-aware-product`): the same random numbers give the same bits (a regression
 /// check on the path tracer's first segment). Both also match the quadrature reference, to a
 /// tolerance (4σ) of at most 3 % of the value.
 #[test]
@@ -35,10 +36,32 @@ fn depth_one_equals_single_scattering() {
         m.extend([
             "render.integrator=multiple".to_string(),
             "render.max_depth=1".to_string(),
+            "render.ms_estimator=baseline".to_string(),
         ]);
         let multiple = Scene::load(None, &m).unwrap();
         let a = probe(&single, el, az, 550.0, 200_000);
         let b = probe(&multiple, el, az, 550.0, 200_000);
+        // The guided estimator (the default) stopped after one event is single scattering with
+        // the product sampler, which its first segment's NEE uses.
+        let mut g = base.clone();
+        g.extend([
+            "render.integrator=multiple".to_string(),
+            "render.max_depth=1".to_string(),
+            "render.guide_resolution=[4, 6, 8, 3]".to_string(),
+        ]);
+        let mut p = base.clone();
+        p.push("render.sampler=shadow-aware-product".to_string());
+        let (c, d) = (
+            probe(&Scene::load(None, &p).unwrap(), el, az, 550.0, 20_000),
+            probe(&Scene::load(None, &g).unwrap(), el, az, 550.0, 20_000),
+        );
+        assert_eq!(
+            (c.radiance.to_bits(), c.stderr.to_bits()),
+            (d.radiance.to_bits(), d.stderr.to_bits()),
+            "line {i}: product single {:.6e}, guided at depth 1 {:.6e}",
+            c.radiance,
+            d.radiance
+        );
         assert_eq!(
             (a.radiance.to_bits(), a.stderr.to_bits()),
             (b.radiance.to_bits(), b.stderr.to_bits()),
@@ -198,23 +221,61 @@ fn star_directed_agrees_with_the_baseline() {
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
-/// Lines for the guided estimator against the baseline: star elevation, camera altitude, view
-/// elevation, view azimuth, paths per side, and the largest 4σ of the difference accepted
-/// (relative to the value) — the baseline's own noise sets it; at −12° and −18° the lines from
-/// orbit through the limb are those the baseline can converge in CI time.
-const GUIDED_LINES: [(f64, f64, f64, f64, u64, f64); 8] = [
-    (-5.711, 1.0, 90.0, 0.0, 600_000, 0.10),
-    (-5.711, 1.0, 5.0, 0.0, 200_000, 0.04),
-    (-5.711, 10_000.0, 2.0, 0.0, 100_000, 0.05),
-    (-12.0, 400_000.0, -19.0, 0.0, 50_000, 0.03),
-    (-12.0, 400_000.0, -18.0, 30.0, 400_000, 0.065),
-    (-18.0, 400_000.0, -19.0, 0.0, 50_000, 0.03),
-    (-18.0, 400_000.0, -18.5, 0.0, 100_000, 0.03),
-    (-12.0, 10_000.0, 5.0, 0.0, 400_000, 0.09),
+/// Lines for the guided estimators against the baseline: star elevation, camera altitude, view
+/// elevation, view azimuth, and paths per side (enough that 4σ of the difference is at most 3 %
+/// of the value: the baseline's noise dominates). By day, at sunset, at dusk, and at −12° and
+/// −18° the lines from orbit through the limb, which the baseline can converge in CI time.
+const GUIDED_LINES: [(f64, f64, f64, f64, u64); 12] = [
+    (20.0, 1.0, 90.0, 0.0, 60_000),
+    (20.0, 1.0, 10.0, 180.0, 60_000),
+    (-2.0, 1.0, 30.0, 90.0, 100_000),
+    (-5.711, 1.0, 5.0, 0.0, 400_000),
+    (-5.711, 10_000.0, 2.0, 0.0, 300_000),
+    (-5.711, 30_000.0, 0.0, 90.0, 200_000),
+    (-12.0, 400_000.0, -19.0, 0.0, 60_000),
+    (-12.0, 100_000.0, 0.0, 0.0, 100_000),
+    (-12.0, 400_000.0, -19.5, 45.0, 100_000),
+    (-18.0, 400_000.0, -19.0, 0.0, 60_000),
+    (-18.0, 400_000.0, -18.5, 0.0, 100_000),
+    (-18.0, 200_000.0, -5.0, 0.0, 100_000),
+];
+
+/// Each technique alone and the combinations, as overrides: the default guided estimator (guided
+/// directions, guided collisions, product NEE, orders 1–3), the twilight mixture (the same with
+/// the star lobe), directions alone, collisions alone, product NEE alone, and the guide of
+/// single scattering only.
+const TECHNIQUES: [(&str, &[&str]); 6] = [
+    ("guided", &["render.ms_estimator=guided"]),
+    ("twilight", &["render.ms_estimator=twilight"]),
+    (
+        "directions",
+        &[
+            "render.ms_estimator=guided",
+            "render.guide_distance_fraction=0",
+            "render.guide_product_nee=false",
+        ],
+    ),
+    (
+        "collisions",
+        &[
+            "render.ms_estimator=guided",
+            "render.guide_fraction=0",
+            "render.guide_product_nee=false",
+        ],
+    ),
+    (
+        "product-nee",
+        &[
+            "render.ms_estimator=guided",
+            "render.guide_fraction=0",
+            "render.guide_distance_fraction=0",
+        ],
+    ),
+    ("orders-1", &["render.ms_estimator=guided", "render.guide_orders=1"]),
 ];
 
 /// A scene on fig8 with the star at `star`°, the camera at `alt` m, a seed, and overrides; the
-/// radiance guide on a small grid so that each scene builds its table in well under a second.
+/// radiance guide on a small grid so that each scene builds its table in about a second.
 fn guided_scene(star: f64, alt: f64, seed: usize, extra: &[&str]) -> Scene {
     let mut o = vec![
         format!("star.elevation_deg={star}"),
@@ -226,39 +287,27 @@ fn guided_scene(star: f64, alt: f64, seed: usize, extra: &[&str]) -> Scene {
     Scene::load(Some(std::path::Path::new("scenes/fig8.toml")), &o).unwrap()
 }
 
-/// The guided estimator (one-sample MIS of the phase function with the precomputed radiance
-/// guide, α_g = 0.5) and the twilight mixture (guide and star lobe) are unbiased: they agree
-/// with the baseline (different seeds, Welch's t-test) on eight lines at dusk and in deep
-/// twilight, each with enough paths that 4σ of the difference is at most 3–10 % of the value (the
-/// baseline's noise dominates; 3 % on the orbit lines at −12° and −18°).
+/// The guided estimators are unbiased: each technique alone and their combinations agree with
+/// the baseline (different seeds, Welch's t-test) on twelve lines by day, at dusk and in deep
+/// twilight, each technique on two lines, each line with enough paths that 4σ of the difference
+/// is at most 3 % of the value.
 #[test]
 fn guided_agrees_with_the_baseline() {
     let mut failures = Vec::new();
-    for (k, &(star, alt, el, az, n, max_rel4)) in GUIDED_LINES.iter().enumerate() {
-        let base = probe(&guided_scene(star, alt, 300 + k, &[]), el, az, 550.0, n);
-        let estimator = if k % 2 == 0 { "guided" } else { "twilight" };
-        // Line 2 guides every vertex of the path instead of the first two.
-        let depth = if k == 2 {
-            "render.guide_max_depth=32"
-        } else {
-            "render.guide_max_depth=2"
-        };
-        let g = probe(
-            &guided_scene(
-                star,
-                alt,
-                400 + k,
-                &[&format!("render.ms_estimator={estimator}"), depth],
-            ),
+    for (k, &(star, alt, el, az, n)) in GUIDED_LINES.iter().enumerate() {
+        let base = probe(
+            &guided_scene(star, alt, 300 + k, &["render.ms_estimator=baseline"]),
             el,
             az,
             550.0,
             n,
         );
+        let (name, sets) = TECHNIQUES[k % TECHNIQUES.len()];
+        let g = probe(&guided_scene(star, alt, 400 + k, sets), el, az, 550.0, n);
         let t = welch(&g, &base);
         let resolution = 4.0 * (g.stderr.powi(2) + base.stderr.powi(2)).sqrt() / base.radiance;
         let msg = format!(
-            "star {star}°, camera {alt} m, view ({el}°, {az}°): {estimator} {:.4e} ± {:.1e}, baseline {:.4e} ± {:.1e} (t = {t:.2}, 4σ {:.1} %)",
+            "star {star}°, camera {alt} m, view ({el}°, {az}°): {name} {:.4e} ± {:.1e}, baseline {:.4e} ± {:.1e} (t = {t:.2}, 4σ {:.1} %)",
             g.radiance,
             g.stderr,
             base.radiance,
@@ -266,7 +315,7 @@ fn guided_agrees_with_the_baseline() {
             100.0 * resolution
         );
         println!("{msg}");
-        if t.abs() >= 4.0 || !(base.radiance > 0.0 && resolution <= max_rel4) {
+        if t.abs() >= 4.0 || !(base.radiance > 0.0 && resolution <= 0.03) {
             failures.push(msg);
         }
     }
@@ -289,8 +338,8 @@ fn a_wrong_guide_changes_the_variance_not_the_mean() {
         (Corruption::ZeroHalf, -12.0, 1.0, 10.0, 400_000),
     ];
     for (k, &(how, star, alt, el, n)) in cases.iter().enumerate() {
-        // Every vertex guided, so that the table matters as much as it can.
-        let guided = ["render.ms_estimator=guided", "render.guide_max_depth=32"];
+        // Every vertex guided (the default), so that the table matters as much as it can.
+        let guided = ["render.ms_estimator=guided"];
         let good = guided_scene(star, alt, 500 + k, &guided);
         let reference = probe(&good, el, 0.0, 550.0, n);
         let mut bad = guided_scene(star, alt, 600 + k, &guided);

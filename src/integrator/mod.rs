@@ -52,19 +52,23 @@ pub enum IntegratorKind {
     Multiple,
 }
 
-/// How the multiple-scattering path tracer draws a new direction at a medium vertex (the scene
-/// file's `render.ms_estimator`).
+/// How the multiple-scattering path tracer samples its paths (the scene file's
+/// `render.ms_estimator`; the default is `guided`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum MsEstimator {
-    /// The mixture's phase function alone (constituent ∝ hero scattering, then its phase).
-    #[default]
+    /// The mixture's phase function alone (constituent ∝ hero scattering, then its phase),
+    /// free-flight collisions, shadow-aware NEE: the estimator before the twilight work, number
+    /// for number.
     Baseline,
     /// One-sample MIS of the phase function with a lobe about the light's centre
     /// (Buras & Mayer 2011's detector directional importance sampling; see [`StarLobe`]).
     StarDirected,
-    /// One-sample MIS of the phase function with the precomputed radiance guide
-    /// ([`crate::guide::RadianceGuide`]).
+    /// The precomputed radiance guide ([`crate::guide::RadianceGuide`], scattering orders 1–3):
+    /// directions by one-sample MIS of the phase function with the guide, collisions by a
+    /// mixture of free flight with the guide's importance along the segment, and product NEE
+    /// (`shadow-aware-product`) on the guided segments ([`Guided`]).
+    #[default]
     Guided,
     /// The twilight estimator: phase function, star lobe and radiance guide in one mixture.
     Twilight,

@@ -32,7 +32,8 @@ use super::single::segment_nee;
 use super::{Layers, MultipleScattering, PathSpectra, Radiance, StarLobe};
 use crate::atmosphere::{Atmosphere, MAX_CONSTITUENTS};
 use crate::distance::{DistanceSamplerKind, PreparedDistance};
-use crate::guide::RadianceGuide;
+use crate::guide::{RadianceGuide, SegmentImportance};
+use crate::math::float::opacity;
 use crate::math::frame::Frame;
 use crate::math::{DVec3, Ray};
 use crate::phase::PhaseFunction;
@@ -185,11 +186,18 @@ pub fn multiple_scattering(
             let competing = if light_mis { q } else { 0.0 };
             let p_dir = mixture.density(world, n.x, n.omega, n.p_phase, n.sigma_s);
             let p_escape = match &importance {
-                // Ω (a_d p_g + (1 − a_d) p_ff) p_dir (1 − a_next) T★.
+                // Ω (a_d p_g + (1 − a_d) p_ff) p_dir (1 − a_next) T★ (without the columns the
+                // path cannot fly, and the competing strategy has no share).
                 Some(imp) => {
-                    let pg = n.solid_angle * imp.pdf(n.t);
+                    let pg = match &full {
+                        Some(f) => {
+                            let tau_full = Atmosphere::tau_from_columns(f, &ps.k);
+                            guided_density(imp, n.t, n.escape_pre, tau_full, n.solid_angle)
+                        }
+                        None => SampledSpectrum::zero(),
+                    };
                     SampledSpectrum::from_fn(|k| {
-                        ((1.0 - a_d) * n.escape_pre[k] + a_d * pg) * p_dir[k] * (1.0 - a_next) * n.t_light[k]
+                        ((1.0 - a_d) * n.escape_pre[k] + a_d * pg[k]) * p_dir[k] * (1.0 - a_next) * n.t_light[k]
                     })
                 }
                 None if a_next > 0.0 => n.p_escape_with(p_dir) * (1.0 - a_next),
@@ -224,14 +232,22 @@ pub fn multiple_scattering(
         let full = full.expect("computed whenever the path flies");
         let tau_full = Atmosphere::tau_from_columns(&full, &ps.k);
         let collision = match &importance {
-            Some(imp) if u_ff < a_d => match imp.sample(u_ff / a_d) {
-                Some(t) => {
+            Some(imp) if u_ff < a_d => {
+                let u = u_ff / a_d;
+                if imp.total() > 0.0 {
+                    let t = imp.sample(u).expect("an importance with mass");
                     let s = (t - iv.t0).clamp(0.0, iv.t1 - iv.t0);
                     Some((s, atm.columns_r_mu(ra, mua, s)))
+                } else {
+                    // Nothing to guide by: a free flight forced inside the segment.
+                    let o = opacity(tau_full[0]);
+                    if !(o > 0.0) {
+                        break;
+                    }
+                    let tau_target = -(-u * o).ln_1p();
+                    atm.invert_in_segment(ra, mua, iv.t1 - iv.t0, &full, tau_target, &weights_h)
                 }
-                // Nothing to guide by: this share of the strategy finds nothing.
-                None => break,
-            },
+            }
             _ => {
                 let u = if a_d > 0.0 { (u_ff - a_d) / (1.0 - a_d) } else { u_ff };
                 let tau_target = -(-u).ln_1p();
@@ -255,8 +271,8 @@ pub fn multiple_scattering(
                 let p_ff = sigma_t * tau.exp_neg();
                 let p_ff = match &importance {
                     Some(imp) => {
-                        let pg = imp.pdf(t);
-                        SampledSpectrum::from_fn(|k| (1.0 - a_d) * p_ff[k] + a_d * pg)
+                        let pg = guided_density(imp, t, p_ff, tau_full, 1.0);
+                        SampledSpectrum::from_fn(|k| (1.0 - a_d) * p_ff[k] + a_d * pg[k])
                     }
                     None => p_ff,
                 };
@@ -402,6 +418,28 @@ pub fn night_light(
     }
     debug_assert!(c.is_finite(), "non-finite night-sky light {c:?}");
     c
+}
+
+/// The guided collision's density at `t` per wavelength as hero, times `scale`: the segment
+/// importance's, or where it has nothing to guide by (total 0: no light reaches the guide's
+/// table) a free flight forced inside the segment, `p_ff,k / (1 − T_k)`, from `scaled_p_ff`
+/// (the free-flight density times `scale`) and the segment's optical depth `tau_full`.
+#[inline]
+fn guided_density(
+    imp: &SegmentImportance,
+    t: f64,
+    scaled_p_ff: SampledSpectrum,
+    tau_full: SampledSpectrum,
+    scale: f64,
+) -> SampledSpectrum {
+    if imp.total() > 0.0 {
+        SampledSpectrum::splat(scale * imp.pdf(t))
+    } else {
+        SampledSpectrum::from_fn(|k| {
+            let o = opacity(tau_full[k]);
+            if o > 0.0 { scaled_p_ff[k] / o } else { 0.0 }
+        })
+    }
 }
 
 /// Picks index `i` with probability `w[i] / total` (`total` = Σ w) from the uniform number

@@ -371,7 +371,7 @@ impl Default for RenderSection {
             integrator: IntegratorKind::Single,
             max_depth: 32,
             light_mis: true,
-            ms_estimator: MsEstimator::Baseline,
+            ms_estimator: MsEstimator::Guided,
             star_directed_fraction: 0.3,
             star_directed_g: 0.9,
             guide_fraction: 0.6,

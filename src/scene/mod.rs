@@ -249,6 +249,21 @@ impl Scene {
         };
 
         let rs = &file.render;
+        // The film must fit in memory (and its pixel count in the index types): checked before
+        // the radiance guide is built.
+        let pixels = c.width as u64 * c.height as u64;
+        let per_pixel = Film::bytes_per_pixel(rs.integrator == IntegratorKind::Multiple, rs.spp);
+        if pixels.saturating_mul(per_pixel) > FILM_MEMORY_BUDGET {
+            return Err(err(format!(
+                "camera.width × camera.height = {} × {} = {pixels} pixels: the film would need {:.1} GiB, \
+                 at most {} GiB are allowed (about {} pixels)",
+                c.width,
+                c.height,
+                pixels as f64 * per_pixel as f64 / (1u64 << 30) as f64,
+                FILM_MEMORY_BUDGET >> 30,
+                FILM_MEMORY_BUDGET / per_pixel
+            )));
+        }
         let integrator = match rs.integrator {
             IntegratorKind::Single => Integrator::Single(SingleScattering {
                 sampler: rs.sampler,
@@ -278,20 +293,6 @@ impl Scene {
                 },
             }),
         };
-        // The film must fit in memory (and its pixel count in the index types).
-        let pixels = c.width as u64 * c.height as u64;
-        let per_pixel = Film::bytes_per_pixel(integrator.has_layers(), rs.spp);
-        if pixels.saturating_mul(per_pixel) > FILM_MEMORY_BUDGET {
-            return Err(err(format!(
-                "camera.width × camera.height = {} × {} = {pixels} pixels: the film would need {:.1} GiB, \
-                 at most {} GiB are allowed (about {} pixels)",
-                c.width,
-                c.height,
-                pixels as f64 * per_pixel as f64 / (1u64 << 30) as f64,
-                FILM_MEMORY_BUDGET >> 30,
-                FILM_MEMORY_BUDGET / per_pixel
-            )));
-        }
         Ok(Scene {
             source: source.to_string(),
             world,

@@ -1,4 +1,5 @@
-//! `dusk compare`: equal-time renders of one scene with several techniques. Each technique
+//! `dusk compare`: equal-time renders of one scene with several techniques — distance samplers,
+//! or (`--estimators`) multiple-scattering estimators. Each technique
 //! renders in passes that double its sample count until its time budget is spent (the last
 //! pass is sized to the remaining time from the measured cost per sample); then each image is
 //! written as `DIR/<technique>.exr`, and `DIR/compare.png` shows the reference and every
@@ -10,6 +11,7 @@ use crate::distance::DistanceSamplerKind;
 use crate::film::Film;
 use crate::film::exr_io::write_exr;
 use crate::film::tonemap::{exposure, to_srgb8};
+use crate::integrator::MsEstimator;
 use crate::render::render_samples;
 use crate::scene::Scene;
 use base64::Engine;
@@ -29,9 +31,35 @@ pub struct CompareEntry {
     pub firefly_share: f64,
 }
 
-/// Renders `scene` with `kind` for about `budget` seconds.
-pub fn render_for(scene: &Scene, kind: DistanceSamplerKind, budget: f64) -> (Film, u32, f64) {
-    let s = scene.with_sampler(kind);
+/// A technique compared: a distance sampler, or a multiple-scattering estimator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Technique {
+    Sampler(DistanceSamplerKind),
+    Estimator(MsEstimator),
+}
+
+impl Technique {
+    pub fn name(self) -> &'static str {
+        match self {
+            Technique::Sampler(k) => k.name(),
+            Technique::Estimator(e) => e.name(),
+        }
+    }
+
+    /// `scene` rendered with this technique (an estimator's guide is built here, outside the
+    /// timed render).
+    pub fn apply(self, scene: &Scene) -> Scene {
+        match self {
+            Technique::Sampler(k) => scene.with_sampler(k),
+            Technique::Estimator(e) => scene
+                .with_changes(&[], &[format!("render.ms_estimator={}", e.name())])
+                .expect("a valid scene stays valid with another estimator"),
+        }
+    }
+}
+
+/// Renders `s` for about `budget` seconds.
+pub fn render_for(s: &Scene, budget: f64) -> (Film, u32, f64) {
     let mut film = s.film();
     let (mut spp, mut seconds) = (0u32, 0.0f64);
     let mut next = 1u32;
@@ -53,7 +81,7 @@ pub fn render_for(scene: &Scene, kind: DistanceSamplerKind, budget: f64) -> (Fil
 /// Runs the comparison and writes its files into `dir`.
 pub fn compare(
     scene: &Scene,
-    samplers: &[DistanceSamplerKind],
+    techniques: &[Technique],
     budget: f64,
     dir: &Path,
     reference: Option<&Path>,
@@ -73,11 +101,11 @@ pub fn compare(
     let scale = exposure(&reference_img, scene.render.exposure_ev);
     let mut panels = vec![("reference".to_string(), to_srgb8(&reference_img, scale))];
     let mut entries = Vec::new();
-    for &kind in samplers {
-        let (film, spp, seconds) = render_for(scene, kind, budget);
+    for &kind in techniques {
+        let (film, spp, seconds) = render_for(&kind.apply(scene), budget);
         let (mae, rmse) = image_errors(&film, &reference_img);
         let meta = [
-            ("sampler", kind.name().to_string()),
+            ("technique", kind.name().to_string()),
             ("spp", spp.to_string()),
             ("render_seconds", format!("{seconds:.3}")),
             ("scene", scene.source.clone()),
