@@ -347,8 +347,9 @@ fn a_wrong_guide_changes_the_variance_not_the_mean() {
             unreachable!()
         };
         let g = m.guide.as_ref().unwrap();
+        let table = g.table.get(&good.world).corrupted(how);
         m.guide = Some(Guided {
-            table: std::sync::Arc::new(g.table.corrupted(how)),
+            table: std::sync::Arc::new(dusk::guide::LazyGuide::built(table)),
             ..g.clone()
         });
         let b = probe(&bad, el, 0.0, 550.0, n);

@@ -125,6 +125,57 @@ impl PartialEq for RadianceGuide {
     }
 }
 
+/// A guide built when a path first needs it (so that loading, validating and re-serialising a
+/// scene costs no build): what to build, and the table once built. Threads that ask while it is
+/// being built wait for it.
+#[derive(Debug)]
+pub struct LazyGuide {
+    pub resolution: GuideResolution,
+    pub wavelengths_nm: [f64; 4],
+    pub orders: usize,
+    cell: std::sync::OnceLock<RadianceGuide>,
+}
+
+impl LazyGuide {
+    /// A guide to build on first use.
+    pub fn new(resolution: GuideResolution, wavelengths_nm: [f64; 4], orders: usize) -> Self {
+        LazyGuide {
+            resolution,
+            wavelengths_nm,
+            orders,
+            cell: std::sync::OnceLock::new(),
+        }
+    }
+
+    /// An already built table (for tests that substitute one).
+    pub fn built(table: RadianceGuide) -> Self {
+        let g = LazyGuide::new(table.resolution(), table.wavelengths_nm, table.orders);
+        g.cell.set(table).expect("a fresh cell");
+        g
+    }
+
+    /// The table, built for `world` on the first call.
+    #[inline]
+    pub fn get(&self, world: &World) -> &RadianceGuide {
+        self.cell
+            .get_or_init(|| RadianceGuide::build_orders(world, self.wavelengths_nm, self.resolution, self.orders))
+    }
+
+    /// Whether the table has been built.
+    pub fn is_built(&self) -> bool {
+        self.cell.get().is_some()
+    }
+}
+
+impl PartialEq for LazyGuide {
+    /// Equal when they would be built alike.
+    fn eq(&self, other: &Self) -> bool {
+        self.resolution == other.resolution
+            && self.wavelengths_nm == other.wavelengths_nm
+            && self.orders == other.orders
+    }
+}
+
 /// A deliberate corruption of a guide's tables (directions and collision importance), for
 /// tests: the mean must not move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -52,8 +52,8 @@ pub enum IntegratorKind {
     Multiple,
 }
 
-/// How the multiple-scattering path tracer samples its paths (the scene file's
-/// `render.ms_estimator`; the default is `guided`).
+/// How the multiple-scattering path tracer samples its paths (`render.ms_estimator`; the
+/// default is `guided`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum MsEstimator {
@@ -124,8 +124,9 @@ pub struct Guided {
     /// alone). Applies on the first `max_depth` segments, where the vertices are guided: a
     /// free flight rarely carries a path up to the thin air that sees the lit shell.
     pub distance_fraction: f64,
-    /// The precomputed table (shared by all threads and by copies of the integrator).
-    pub table: std::sync::Arc<crate::guide::RadianceGuide>,
+    /// The precomputed table, built on first use (shared by all threads and by copies of the
+    /// integrator).
+    pub table: std::sync::Arc<crate::guide::LazyGuide>,
 }
 
 /// The star-directed direction mixture at a medium vertex:

@@ -87,7 +87,8 @@ pub fn multiple_scattering(
         star_directed,
         ref guide,
     } = *settings;
-    let guide_all = guide.as_ref().map(|g| (&*g.table, g.fraction));
+    let table = guide.as_ref().map(|g| g.table.get(world));
+    let guide_all = guide.as_ref().zip(table).map(|(g, t)| (t, g.fraction));
     let guide_depth = guide.as_ref().map_or(0, |g| g.max_depth);
     // Russian roulette's lowest survival probability: none for the baseline; with the guide
     // a path's throughput says little of what it will find (a guided direction towards the lit
@@ -155,7 +156,7 @@ pub fn multiple_scattering(
         // `a_d p_g(t) + (1 − a_d) p_ff(t)`, the pass probability `(1 − a_d) T`.
         let a_d = distance_share(depth);
         let importance = match (guide, a_d > 0.0) {
-            (Some(g), true) => Some(g.table.segment_importance(world, &ps.k, &ray, iv)),
+            (Some(_), true) => table.map(|t| t.segment_importance(world, &ps.k, &ray, iv)),
             _ => None,
         };
         let a_next = distance_share(depth + 1);

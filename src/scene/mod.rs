@@ -17,7 +17,7 @@ use crate::camera::{Camera, Projection};
 use crate::distance::DistanceSamplerKind;
 use crate::film::{FILM_MEMORY_BUDGET, Film};
 use crate::ground::{Ground, SphereGround};
-use crate::guide::{GuideResolution, RadianceGuide};
+use crate::guide::{GuideResolution, LazyGuide};
 use crate::integrator::{
     Guided, Integrator, IntegratorKind, MsEstimator, MultipleScattering, SingleScattering, StarLobe,
 };
@@ -31,9 +31,9 @@ use std::sync::Arc;
 /// The wavelengths (nm) a radiance guide sums over when the scene renders the visible spectrum.
 pub const GUIDE_WAVELENGTHS_NM: [f64; 4] = [450.0, 500.0, 550.0, 600.0];
 
-/// The radiance guide for `world` with the scene's settings: `reuse` if it was built alike,
-/// else a new one (seconds; parallel).
-fn guide_for(world: &World, rs: &RenderSection, reuse: Option<&Arc<RadianceGuide>>) -> Arc<RadianceGuide> {
+/// The radiance guide with the scene's settings: `reuse` if it would be built alike, else a new
+/// one — built when a path first needs it (seconds; parallel), not here.
+fn guide_for(rs: &RenderSection, reuse: Option<&Arc<LazyGuide>>) -> Arc<LazyGuide> {
     let [a, s, c, z] = rs.guide_resolution.map(|x| x as usize);
     let res = GuideResolution {
         altitudes: a,
@@ -42,15 +42,11 @@ fn guide_for(world: &World, rs: &RenderSection, reuse: Option<&Arc<RadianceGuide
         azimuths: z,
     };
     let wl = rs.wavelength_nm.map_or(GUIDE_WAVELENGTHS_NM, |l| [l; 4]);
-    let orders = rs.guide_orders as usize;
-    if let Some(g) = reuse
-        && g.resolution() == res
-        && g.wavelengths_nm == wl
-        && g.orders == orders
-    {
-        return Arc::clone(g);
+    let want = LazyGuide::new(res, wl, rs.guide_orders as usize);
+    match reuse {
+        Some(g) if **g == want => Arc::clone(g),
+        _ => Arc::new(want),
     }
-    Arc::new(RadianceGuide::build_orders(world, wl, res, orders))
 }
 
 /// A scene error: one line naming where it happened and what is allowed.
@@ -124,11 +120,7 @@ impl Scene {
 
     /// [`Scene::build`], taking the radiance guide from `reuse` when it was built alike (for
     /// rebuilds that change only the sampler, seed or sample count).
-    fn build_reusing(
-        source: &str,
-        mut file: SceneFile,
-        reuse: Option<&Arc<RadianceGuide>>,
-    ) -> Result<Scene, SceneError> {
+    fn build_reusing(source: &str, mut file: SceneFile, reuse: Option<&Arc<LazyGuide>>) -> Result<Scene, SceneError> {
         let err = |e: String| SceneError(format!("{source}: {e}"));
         file.validate().map_err(err)?;
         // The star: from `time.utc` and `[site]`, else the keys (their defaults written in, so
@@ -288,7 +280,7 @@ impl Scene {
                         max_depth: rs.guide_max_depth,
                         product_nee: rs.guide_product_nee,
                         distance_fraction: rs.guide_distance_fraction,
-                        table: guide_for(&world, rs, reuse),
+                        table: guide_for(rs, reuse),
                     }),
                 },
             }),
@@ -318,7 +310,7 @@ impl Scene {
     }
 
     /// The radiance guide's table, for rebuilds that may reuse it.
-    fn guide_table(&self) -> Option<&Arc<RadianceGuide>> {
+    fn guide_table(&self) -> Option<&Arc<LazyGuide>> {
         match &self.integrator {
             Integrator::Multiple(m) => m.guide.as_ref().map(|g| &g.table),
             Integrator::Single(_) => None,

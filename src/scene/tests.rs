@@ -95,7 +95,7 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
             (
                 g.fraction,
                 g.max_depth,
-                g.table.resolution(),
+                g.table.resolution,
                 g.table.orders,
                 g.distance_fraction,
                 g.product_nee,

@@ -65,7 +65,7 @@ pub fn render_for(s: &Scene, budget: f64) -> (Film, u32, f64) {
     let mut next = 1u32;
     loop {
         let start = Instant::now();
-        render_samples(&s, &mut film, spp, spp + next, None);
+        render_samples(s, &mut film, spp, spp + next, None);
         seconds += start.elapsed().as_secs_f64();
         spp += next;
         let per_spp = seconds / spp as f64;
