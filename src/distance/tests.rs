@@ -131,6 +131,17 @@ fn pdfs_integrate_to_one_or_to_the_collision_probability() {
     }
 }
 
+/// The coefficients at 550 nm, and a ray from 1 m looking 2° up towards the star (5.711° below
+/// the horizon) that grazes the terminator, with its atmosphere interval and the star direction.
+fn terminator_ray(s: &Scene) -> (Coefficients, Ray, AtmosphereInterval, DVec3) {
+    let atm = &s.world.atmosphere;
+    let k = atm.coefficients(&SampledWavelengths::monochromatic(550.0));
+    let o = DVec3::new(0.0, 0.0, atm.planet_radius + 1.0);
+    let ray = Ray::new(o, s.view_direction(2.0, 0.0));
+    let iv = s.world.interval(&ray).unwrap();
+    (k, ray, iv, s.star().direction())
+}
+
 /// The product sampler follows the transmittance towards the star: on a ray from the ground
 /// at dusk that grazes the terminator (the default scene's star 5.711° below the horizon,
 /// looking 2° up towards it), its density relative to the shadow-aware sampler's is at least
@@ -141,11 +152,7 @@ fn pdfs_integrate_to_one_or_to_the_collision_probability() {
 fn product_sampler_follows_the_star_transmittance() {
     let s = scene();
     let atm = &s.world.atmosphere;
-    let k = atm.coefficients(&SampledWavelengths::monochromatic(550.0));
-    let o = DVec3::new(0.0, 0.0, atm.planet_radius + 1.0);
-    let ray = Ray::new(o, s.view_direction(2.0, 0.0));
-    let iv = s.world.interval(&ray).unwrap();
-    let star = s.star().direction();
+    let (k, ray, iv, star) = terminator_ray(&s);
     let sa = PreparedDistance::new(
         DistanceSamplerKind::ShadowAware,
         atm,
@@ -189,11 +196,7 @@ fn product_sampler_follows_the_star_transmittance() {
 fn product_density_tracks_the_star_transmittance() {
     let s = scene();
     let atm = &s.world.atmosphere;
-    let k = atm.coefficients(&SampledWavelengths::monochromatic(550.0));
-    let o = DVec3::new(0.0, 0.0, atm.planet_radius + 1.0);
-    let ray = Ray::new(o, s.view_direction(2.0, 0.0));
-    let iv = s.world.interval(&ray).unwrap();
-    let star = s.star().direction();
+    let (k, ray, iv, star) = terminator_ray(&s);
     let prep = |kind| PreparedDistance::new(kind, atm, &k, &ray, iv, star, s.world.shadow_radius());
     let (sa, pr) = (
         prep(DistanceSamplerKind::ShadowAware),

@@ -20,6 +20,18 @@ const SMALL: GuideResolution = GuideResolution {
     azimuths: 8,
 };
 
+/// Four lanes at 550 nm and their coefficients.
+fn lanes_550(world: &World) -> Lanes {
+    let wl = SampledWavelengths {
+        lambda: [550.0; 4],
+        pdf: [1.0; 4],
+    };
+    Lanes {
+        wl,
+        k: world.atmosphere.coefficients(&wl),
+    }
+}
+
 /// A point `h` metres above the ground, `ang` radians from the camera towards the star's
 /// azimuth (the camera sits at the north pole, the star in the x-z plane).
 fn point(world: &World, h: f64, ang: f64) -> DVec3 {
@@ -73,14 +85,7 @@ fn guide_quadrature_matches_the_reference() {
     let scene = fig8(-6.0);
     let world = &scene.world;
     let light = world.lights()[0];
-    let wl = SampledWavelengths {
-        lambda: [550.0; 4],
-        pdf: [1.0; 4],
-    };
-    let ps = Lanes {
-        wl,
-        k: world.atmosphere.coefficients(&wl),
-    };
+    let ps = lanes_550(world);
     let s = light.direction();
     let mut checked = 0;
     for &(h, el, az) in &[
@@ -194,14 +199,7 @@ fn segment_importance_passes_chi_square() {
 fn transport_integrates_the_opacity() {
     let scene = fig8(-12.0);
     let world = &scene.world;
-    let wl = SampledWavelengths {
-        lambda: [550.0; 4],
-        pdf: [1.0; 4],
-    };
-    let ps = Lanes {
-        wl,
-        k: world.atmosphere.coefficients(&wl),
-    };
+    let ps = lanes_550(world);
     let guide = RadianceGuide::build_orders(world, [550.0; 4], SMALL, 1);
     let axis = world.lights()[0].direction();
     let cells = SMALL.cosines * SMALL.azimuths;
