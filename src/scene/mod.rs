@@ -372,6 +372,14 @@ impl Scene {
         toml::to_string(&f).unwrap_or_default()
     }
 
+    /// Builds what the integrator precomputes (the radiance guide, otherwise built when the
+    /// first path needs it), so that the timings that follow count the rendering alone.
+    pub fn prepare(&self) {
+        if let Some(g) = self.guide_table() {
+            g.get(&self.world);
+        }
+    }
+
     /// An empty film for this scene: its size, wavelengths and (for multiple scattering) layers.
     pub fn film(&self) -> Film {
         Film::new(self.camera.width, self.camera.height)

@@ -49,12 +49,14 @@ impl Technique {
     /// `scene` rendered with this technique (an estimator's guide is built here, outside the
     /// timed render).
     pub fn apply(self, scene: &Scene) -> Scene {
-        match self {
+        let s = match self {
             Technique::Sampler(k) => scene.with_sampler(k),
             Technique::Estimator(e) => scene
                 .with_changes(&[], &[format!("render.ms_estimator={}", e.name())])
                 .expect("a valid scene stays valid with another estimator"),
-        }
+        };
+        s.prepare();
+        s
     }
 }
 
@@ -91,6 +93,7 @@ pub fn compare(
     let batch = crate::output::Batch::begin();
     // A long-render reference (multiple scattering) gets about four budgets' worth of samples.
     let long_spp = {
+        scene.prepare();
         let mut probe = scene.film();
         let start = Instant::now();
         render_samples(scene, &mut probe, 0, 1, None);

@@ -111,6 +111,7 @@ pub fn converge(
     let mut fireflies = Vec::new();
     for &kind in samplers {
         let s = scene.with_sampler(kind);
+        s.prepare();
         let mut film = s.film();
         let (mut prev, mut seconds) = (0u32, 0.0);
         for spp in pass_schedule(max_spp) {
