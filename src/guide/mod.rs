@@ -526,7 +526,7 @@ impl RadianceGuide {
                 .lights
                 .iter()
                 .enumerate()
-                .map(|(li, lg)| world.light_pmf(li) * self.lookup(&lg.density, y, lg.axis, ray.dir))
+                .map(|(li, lg)| world.light_pmf(li) * self.lookup(&lg.density, y, axis_of(world, li, lg), ray.dir))
                 .sum();
             let v = sigma_t * (-tau).exp() * g;
             out.v[e] = if v.is_finite() && v > 0.0 { v } else { 0.0 };
@@ -630,7 +630,7 @@ impl RadianceGuide {
     pub fn sample(&self, world: &World, x: DVec3, u: [f64; 2]) -> DVec3 {
         let (li, _, u0) = world.select_light(u[0]);
         let lg = &self.lights[li];
-        let (nodes, w, frame) = self.neighbours(x, lg.axis);
+        let (nodes, w, frame) = self.neighbours(x, axis_of(world, li, lg));
         let (n, u0) = pick(&w, u0);
         let node = nodes[n];
         let res = self.res;
@@ -658,7 +658,7 @@ impl RadianceGuide {
         let res = self.res;
         let mut p = 0.0;
         for (li, lg) in self.lights.iter().enumerate() {
-            let (nodes, w, frame) = self.neighbours(x, lg.axis);
+            let (nodes, w, frame) = self.neighbours(x, axis_of(world, li, lg));
             let cell = self.cell_of(frame.to_local(dir));
             let a = cell / res.azimuths;
             let mut pl = 0.0;
@@ -771,6 +771,14 @@ impl SegmentImportance {
         let x = ((t - ta) / (tb - ta)).clamp(0.0, 1.0);
         (self.v[b] + x * (self.v[b + 1] - self.v[b])) / total
     }
+}
+
+/// The axis light `li`'s table is read about: the light's direction in `world` (the table
+/// depends on the star only through it, so a guide reused after the star moved — a sweep —
+/// follows it), or the direction it was built for if `world` has no such light.
+#[inline]
+fn axis_of(world: &World, li: usize, lg: &LightGuide) -> DVec3 {
+    world.lights().get(li).map_or(lg.axis, |l| l.direction())
 }
 
 /// Applies a [`Corruption`] to one node's cells (row-major in `μ`).
