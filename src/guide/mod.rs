@@ -109,6 +109,8 @@ pub struct RadianceGuide {
     pub wavelengths_nm: [f64; 4],
     /// Scattering orders summed in the table (1: single scattering).
     pub orders: usize,
+    /// Whether any cell of any node saw light.
+    lit: bool,
 }
 
 impl PartialEq for RadianceGuide {
@@ -232,9 +234,11 @@ impl RadianceGuide {
             mu_edges,
             wavelengths_nm,
             orders,
+            lit: false,
         };
         let phase = guide.phase_matrices(world, wavelengths_nm);
         let cells = res.cosines * res.azimuths;
+        let mut lit = false;
         for light in world.lights() {
             let axis = light.direction();
             let nodes: Vec<(usize, usize)> = (0..res.altitudes)
@@ -265,6 +269,7 @@ impl RadianceGuide {
                     }
                 }
             }
+            lit |= tables.iter().any(|t| t.iter().any(|&v| v > 0.0));
             let mut lg = LightGuide {
                 axis,
                 density: density_of(&tables),
@@ -277,7 +282,14 @@ impl RadianceGuide {
             }
             guide.lights.push(lg);
         }
+        guide.lit = lit;
         guide
+    }
+
+    /// Whether the table saw no light at all (every light below the planet's shadow for every
+    /// node): the integrator then leaves the guide out.
+    pub fn is_dark(&self) -> bool {
+        !self.lit
     }
 
     /// The grid this guide was built on.

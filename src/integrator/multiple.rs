@@ -87,9 +87,12 @@ pub fn multiple_scattering(
         star_directed,
         ref guide,
     } = *settings;
-    let table = guide.as_ref().map(|g| g.table.get(world));
-    let guide_all = guide.as_ref().zip(table).map(|(g, t)| (t, g.fraction));
-    let guide_depth = guide.as_ref().map_or(0, |g| g.max_depth);
+    // A guide whose table saw no light anywhere (a night without a lit Moon) has nothing to
+    // say: the path is then the baseline's, number for number.
+    let guide = guide.as_ref().filter(|g| !g.table.get(world).is_dark());
+    let table = guide.map(|g| g.table.get(world));
+    let guide_all = guide.zip(table).map(|(g, t)| (t, g.fraction));
+    let guide_depth = guide.map_or(0, |g| g.max_depth);
     // Russian roulette's lowest survival probability: none for the baseline; with the guide
     // a path's throughput says little of what it will find (a guided direction towards the lit
     // shell has a small `f/p` and a bright future), so survival is never below RR_FLOOR_GUIDED.
