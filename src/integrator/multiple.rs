@@ -158,10 +158,6 @@ pub fn multiple_scattering(
         // which may also pass the segment): the collision density is
         // `a_d p_g(t) + (1 − a_d) p_ff(t)`, the pass probability `(1 − a_d) T`.
         let a_d = distance_share(depth);
-        let importance = match (guide, a_d > 0.0) {
-            (Some(_), true) => table.map(|t| t.segment_importance(world, &ps.k, &ray, iv)),
-            _ => None,
-        };
         let a_next = distance_share(depth + 1);
         // Decide first with what probability the path continues past a collision on this
         // segment (Russian roulette from the third vertex; 0 on the last), so that the NEE
@@ -178,6 +174,12 @@ pub fn multiple_scattering(
         // The free flight decides whether the path goes on, and whether a phase-sampled
         // direction from the previous vertex escaped into a light.
         let fly = q > 0.0 || (light_mis && phase_vertex.is_some());
+        // The collision importance only where the path can fly (otherwise no collision is drawn
+        // and the NEE's competing strategy has no share).
+        let importance = match (table, a_d > 0.0 && fly) {
+            (Some(t), true) => Some(t.segment_importance(world, &ps.k, &ray, iv)),
+            _ => None,
+        };
 
         // The whole segment's columns serve the free flight and, where it samples the whole
         // segment, the NEE sampler; a last segment under shadow-aware NEE needs neither.
