@@ -176,8 +176,11 @@ fn run_render(a: RenderArgs) -> Result<(), dusk::CliError> {
     check_writable(&png).map_err(dusk::CliError::input)?;
 
     let (w, h) = scene.camera.resolution();
-    let bar = progress_bar(w, h);
     let start = Instant::now();
+    // The radiance guide is built before the first pass, so that a signal during its build
+    // stops at once (it keeps no work) instead of waiting for a whole first pass.
+    scene.prepare();
+    let bar = progress_bar(w, h);
     // Ctrl-C from here on keeps the passes done (a second one stops at once).
     dusk::interrupt::set_keeps_work(true);
     let film = render(&scene, Some(&bar));
