@@ -135,23 +135,28 @@ pub struct LazyGuide {
     pub resolution: GuideResolution,
     pub wavelengths_nm: [f64; 4],
     pub orders: usize,
+    /// What the table depends on in the world it will be built for (the planet, the
+    /// atmosphere, the lights but for the star's direction, the night sky): a guide is shared
+    /// only between scenes with the same key (empty for a substituted table).
+    pub world_key: String,
     cell: std::sync::OnceLock<RadianceGuide>,
 }
 
 impl LazyGuide {
     /// A guide to build on first use.
-    pub fn new(resolution: GuideResolution, wavelengths_nm: [f64; 4], orders: usize) -> Self {
+    pub fn new(resolution: GuideResolution, wavelengths_nm: [f64; 4], orders: usize, world_key: String) -> Self {
         LazyGuide {
             resolution,
             wavelengths_nm,
             orders,
+            world_key,
             cell: std::sync::OnceLock::new(),
         }
     }
 
     /// An already built table (for tests that substitute one).
     pub fn built(table: RadianceGuide) -> Self {
-        let g = LazyGuide::new(table.resolution(), table.wavelengths_nm, table.orders);
+        let g = LazyGuide::new(table.resolution(), table.wavelengths_nm, table.orders, String::new());
         g.cell.set(table).expect("a fresh cell");
         g
     }
@@ -170,11 +175,12 @@ impl LazyGuide {
 }
 
 impl PartialEq for LazyGuide {
-    /// Equal when they would be built alike.
+    /// Equal when they would be built alike (for the same world).
     fn eq(&self, other: &Self) -> bool {
         self.resolution == other.resolution
             && self.wavelengths_nm == other.wavelengths_nm
             && self.orders == other.orders
+            && self.world_key == other.world_key
     }
 }
 

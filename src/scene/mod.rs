@@ -31,9 +31,22 @@ use std::sync::Arc;
 /// The wavelengths (nm) a radiance guide sums over when the scene renders the visible spectrum.
 pub const GUIDE_WAVELENGTHS_NM: [f64; 4] = [450.0, 500.0, 550.0, 600.0];
 
-/// The radiance guide with the scene's settings: `reuse` if it would be built alike, else a new
-/// one — built when a path first needs it (seconds; parallel), not here.
-fn guide_for(rs: &RenderSection, reuse: Option<&Arc<LazyGuide>>) -> Arc<LazyGuide> {
+/// What a radiance guide's table depends on in the scene `file` with `lights` lights: everything
+/// but the star's direction (the table is about each light's axis), the camera and the render
+/// settings (those the guide reads are compared on their own).
+fn guide_world_key(file: &SceneFile, lights: usize) -> String {
+    let mut f = file.clone();
+    f.star.elevation_deg = None;
+    f.star.azimuth_deg = None;
+    f.camera = Default::default();
+    f.render = RenderSection::default();
+    format!("{lights} lights\n{}", toml::to_string(&f).unwrap_or_default())
+}
+
+/// The radiance guide with the scene's settings: `reuse` if it would be built alike for the same
+/// world (`world_key`), else a new one — built when a path first needs it (seconds; parallel),
+/// not here.
+fn guide_for(rs: &RenderSection, world_key: String, reuse: Option<&Arc<LazyGuide>>) -> Arc<LazyGuide> {
     let [a, s, c, z] = rs.guide_resolution.map(|x| x as usize);
     let res = GuideResolution {
         altitudes: a,
@@ -42,7 +55,7 @@ fn guide_for(rs: &RenderSection, reuse: Option<&Arc<LazyGuide>>) -> Arc<LazyGuid
         azimuths: z,
     };
     let wl = rs.wavelength_nm.map_or(GUIDE_WAVELENGTHS_NM, |l| [l; 4]);
-    let want = LazyGuide::new(res, wl, rs.guide_orders as usize);
+    let want = LazyGuide::new(res, wl, rs.guide_orders as usize, world_key);
     match reuse {
         Some(g) if **g == want => Arc::clone(g),
         _ => Arc::new(want),
@@ -280,7 +293,7 @@ impl Scene {
                         max_depth: rs.guide_max_depth,
                         product_nee: rs.guide_product_nee,
                         distance_fraction: rs.guide_distance_fraction,
-                        table: guide_for(rs, reuse),
+                        table: guide_for(rs, guide_world_key(&file, world.lights().len()), reuse),
                     }),
                 },
             }),

@@ -139,6 +139,25 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
         _ => false,
     };
     assert!(same(&g, &g.with_seed_and_spp(9, 4)));
+    // A sweep's step (the star moved, another camera) shares it too; another atmosphere or
+    // another set of lights gets its own (a table of another world would mislead the
+    // sampling, and one with fewer lights than the world would be indexed past its end).
+    let moved = g
+        .with_changes(&[], &["star.elevation_deg=-9".into(), "camera.type=\"fisheye\"".into()])
+        .unwrap();
+    assert!(same(&g, &moved));
+    let hazier = g
+        .with_changes(&[], &["atmosphere.top_altitude_m=80000".into()])
+        .unwrap();
+    assert!(!same(&g, &hazier));
+    let two = g
+        .with_changes(
+            &[],
+            &["light=[{ kind = \"moon\", elevation_deg = 30.0, azimuth_deg = 180.0 }]".into()],
+        )
+        .unwrap();
+    assert_eq!(two.world.lights().len(), 2);
+    assert!(!same(&g, &two));
     for (set, key, allowed) in [
         ("render.guide_fraction=1.0", "render.guide_fraction", "[0, 1)"),
         (
