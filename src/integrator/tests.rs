@@ -926,15 +926,33 @@ mod thin_layers {
         (r, b)
     }
 
+    /// Pieces of the brute force in the property test below.
+    const BRUTE_PIECES: usize = 128;
+
     /// The brute force has converged: doubling its pieces changes it by far less than the
-    /// 1e-4 asserted (1.2e-6 at most, measured; the square-root kinks converge as h^1.5).
+    /// 1e-4 asserted (the square-root kinks converge as h^1.5). The last case is one the
+    /// property test found with 32 pieces (an exponential layer 60–65 km up seen from the
+    /// ground 3° above the horizon: 32 pieces were 3.2e-4 off, 64 2.9e-5, 128 2.3e-7).
     #[test]
     fn brute_force_has_converged() {
-        for (kind, view, star) in [(0, 0, 3), (1, 4, 2), (2, 5, 3), (0, 1, 1)] {
-            let (_, a) = case(kind, 30_000.0, 700.0, 0.3, 0.5, true, view, star, 32);
-            let (_, b) = case(kind, 30_000.0, 700.0, 0.3, 0.5, true, view, star, 64);
+        let grazing = (2, 59_796.755, 4_848.349, 0.6, 0.467, false, 0, 3);
+        for (kind, bottom, thick, shape, tau, bg, view, star) in [
+            (0, 30_000.0, 700.0, 0.3, 0.5, true, 0, 3),
+            (1, 30_000.0, 700.0, 0.3, 0.5, true, 4, 2),
+            (2, 30_000.0, 700.0, 0.3, 0.5, true, 5, 3),
+            (0, 30_000.0, 700.0, 0.3, 0.5, true, 1, 1),
+            grazing,
+        ] {
+            let (_, a) = case(kind, bottom, thick, shape, tau, bg, view, star, BRUTE_PIECES);
+            let (_, b) = case(kind, bottom, thick, shape, tau, bg, view, star, 2 * BRUTE_PIECES);
             assert!((a - b).abs() <= 1e-5 * b, "{kind} {view} {star}: {a:e} vs {b:e}");
         }
+        // With 32 pieces the grazing case is off by more than the 1e-4 asserted: the check
+        // above would see an unconverged brute force.
+        let (kind, bottom, thick, shape, tau, bg, view, star) = grazing;
+        let (_, a) = case(kind, bottom, thick, shape, tau, bg, view, star, 32);
+        let (_, b) = case(kind, bottom, thick, shape, tau, bg, view, star, 2 * BRUTE_PIECES);
+        assert!((a - b).abs() > 1e-4 * b, "{a:e} vs {b:e}");
     }
 
     proptest! {
@@ -949,7 +967,7 @@ mod thin_layers {
         ) {
             let thickness = thick.min(top);
             let bottom = top - thickness;
-            let (r, b) = case(kind, bottom, thickness, shape, tau, background, view, star, 32);
+            let (r, b) = case(kind, bottom, thickness, shape, tau, background, view, star, BRUTE_PIECES);
             eprintln!("thin layer {kind} {bottom:.0}+{thickness:.0} m, view {view}, star {star}: relative error {:.2e}", (r - b) / b);
             prop_assert!(
                 (r - b).abs() <= 1e-4 * b + 1e-15,
