@@ -225,7 +225,7 @@ fn star_directed_agrees_with_the_baseline() {
 /// elevation, view azimuth, and paths per side (enough that 4σ of the difference is at most 3 %
 /// of the value: the baseline's noise dominates). By day, at sunset, at dusk, and at −12° and
 /// −18° the lines from orbit through the limb, which the baseline can converge in CI time.
-const GUIDED_LINES: [(f64, f64, f64, f64, u64); 12] = [
+const GUIDED_LINES: [(f64, f64, f64, f64, u64); 13] = [
     (20.0, 1.0, 90.0, 0.0, 120_000),
     (20.0, 1.0, 10.0, 180.0, 250_000),
     (-2.0, 1.0, 30.0, 90.0, 100_000),
@@ -238,6 +238,9 @@ const GUIDED_LINES: [(f64, f64, f64, f64, u64); 12] = [
     (-18.0, 400_000.0, -19.0, 0.0, 60_000),
     (-18.0, 400_000.0, -18.5, 0.0, 100_000),
     (-18.0, 200_000.0, -5.0, 0.0, 100_000),
+    // The sunlit ground seen from 1 m: the camera segment's guided share gives way to the
+    // ground's light (the guide's estimate of it).
+    (20.0, 1.0, -20.0, 180.0, 100_000),
 ];
 
 /// Each technique alone and the combinations, as overrides: the default guided estimator (guided
@@ -288,7 +291,7 @@ fn guided_scene(star: f64, alt: f64, seed: usize, extra: &[&str]) -> Scene {
 }
 
 /// The guided estimators are unbiased: each technique alone and their combinations agree with
-/// the baseline (different seeds, Welch's t-test) on twelve lines by day, at dusk and in deep
+/// the baseline (different seeds, Welch's t-test) on thirteen lines by day (one of them the ground), at dusk and in deep
 /// twilight, each technique on two lines, each line with enough paths that 4σ of the difference
 /// is at most 3 % of the value.
 #[test]

@@ -89,6 +89,10 @@ struct LightGuide {
     /// opacity `J̃(x, ω)` of the table's radiance — the light a collision there sends towards
     /// `−ω`, used to guide collision distances ([`RadianceGuide::segment_importance`]).
     density: Vec<f64>,
+    /// Per star angle: the irradiance the table's radiance gives a horizontal surface at the
+    /// lowest node (`∫_{μ>0} L μ dω`), for the light the ground sends back
+    /// ([`RadianceGuide::ground_radiance`]).
+    ground_irradiance: Vec<f64>,
     /// Per node: the marginal CDF over `μ` cells (`cosines + 1` entries).
     cdf_mu: Vec<f64>,
     /// Per node and `μ` cell: the conditional CDF over `φ` cells (`azimuths + 1` entries).
@@ -276,8 +280,14 @@ impl RadianceGuide {
                 }
             }
             lit |= tables.iter().any(|t| t.iter().any(|&v| v > 0.0));
+            // The lowest nodes (altitude index 0) come first.
+            let ground_irradiance = tables[..res.star_angles]
+                .iter()
+                .map(|l| guide.irradiance_up(l))
+                .collect();
             let mut lg = LightGuide {
                 axis,
+                ground_irradiance,
                 density: density_of(&tables),
                 prob: Vec::with_capacity(nodes.len() * cells),
                 cdf_mu: Vec::with_capacity(nodes.len() * (res.cosines + 1)),
@@ -307,7 +317,9 @@ impl RadianceGuide {
     pub fn bytes(&self) -> usize {
         self.lights
             .iter()
-            .map(|l| 8 * (l.prob.len() + l.density.len() + l.cdf_mu.len() + l.cdf_phi.len()))
+            .map(|l| {
+                8 * (l.prob.len() + l.density.len() + l.ground_irradiance.len() + l.cdf_mu.len() + l.cdf_phi.len())
+            })
             .sum::<usize>()
             + 8 * self.mu_edges.len()
     }
@@ -321,8 +333,19 @@ impl RadianceGuide {
             ..self.clone()
         };
         for l in &self.lights {
+            // The ground's irradiance: reversed in star angle (light expected where the ground
+            // is dark), or its farther half zeroed.
+            let mut ground_irradiance = l.ground_irradiance.clone();
+            match how {
+                Corruption::FlipCosine => ground_irradiance.reverse(),
+                Corruption::ZeroHalf => {
+                    let n = ground_irradiance.len();
+                    ground_irradiance[n / 2..].fill(0.0);
+                }
+            }
             let mut lg = LightGuide {
                 axis: l.axis,
+                ground_irradiance,
                 density: l.density.clone(),
                 prob: Vec::new(),
                 cdf_mu: Vec::new(),
@@ -553,6 +576,44 @@ impl RadianceGuide {
             }
         }
         out
+    }
+
+    /// `∫_{μ>0} L μ dω` of one node's cells' radiance `l` (the sky's irradiance on a surface
+    /// facing up).
+    fn irradiance_up(&self, l: &[f64]) -> f64 {
+        let res = self.res;
+        (0..res.cosines * res.azimuths)
+            .map(|c| {
+                let a = c / res.azimuths;
+                let mu = 0.5 * (self.mu_edges[a] + self.mu_edges[a + 1]);
+                if mu > 0.0 && l[c].is_finite() && l[c] > 0.0 {
+                    l[c] * mu * self.cell_solid_angle(a)
+                } else {
+                    0.0
+                }
+            })
+            .sum()
+    }
+
+    /// The guide's estimate of the radiance a Lambertian ground of albedo 1 sends up at `x` (on
+    /// the ground): the lowest nodes' irradiance over π, linear in the star angle, the lights
+    /// mixed by their pmf as in [`RadianceGuide::segment_importance`] (so the two compare).
+    pub fn ground_radiance(&self, world: &World, x: DVec3) -> f64 {
+        let up = x.normalize();
+        let ns = self.res.star_angles;
+        let e: f64 = self
+            .lights
+            .iter()
+            .enumerate()
+            .map(|(li, lg)| {
+                let theta = up.dot(axis_of(world, li, lg)).clamp(-1.0, 1.0).acos();
+                let fj = (theta / PI * (ns - 1) as f64).clamp(0.0, (ns - 1) as f64);
+                let j0 = (fj as usize).min(ns - 2);
+                let w = fj - j0 as f64;
+                world.light_pmf(li) * ((1.0 - w) * lg.ground_irradiance[j0] + w * lg.ground_irradiance[j0 + 1])
+            })
+            .sum();
+        e / PI
     }
 
     /// The cell (`μ` row, `|φ|` column, flat) of a direction in a node's local frame.

@@ -187,6 +187,24 @@ pub fn multiple_scattering(
         let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, iv.t0);
         let night = ps.has_night_light();
         let full = (fly || !sampler.cuts_shadow() || night).then(|| atm.columns_r_mu(ra, mua, iv.t1 - iv.t0));
+        // On a segment that ends on the ground the guided share gives way to the light from
+        // beyond it: `a_d I / (I + T L_ground)`, with the guide's in-scattering `I` along the
+        // segment and its estimate of the ground's radiance (both lane means, so the share is
+        // the same whichever wavelength leads the path). In front of a sky-lit ground (dusk
+        // views of the ground) collisions in the air would take most samples for little light.
+        let a_d = match (&importance, &full, table) {
+            (Some(imp), Some(f), Some(t)) if iv.hits_ground && albedo > 0.0 => {
+                let tr = (-Atmosphere::tau_from_columns(f, &ps.k).mean()).exp();
+                let beyond = tr * albedo * t.ground_radiance(world, ray.at(iv.t1));
+                let inside = imp.total();
+                if inside + beyond > 0.0 {
+                    a_d * inside / (inside + beyond)
+                } else {
+                    a_d
+                }
+            }
+            _ => a_d,
+        };
         // Next-event estimation of a light along this segment.
         if let Some(n) = segment_nee(world, sampler, &ray, iv, ps, omega_u, u_nee, full.as_ref()) {
             let competing = if light_mis { q } else { 0.0 };
