@@ -600,16 +600,12 @@ impl RadianceGuide {
     /// mixed by their pmf as in [`RadianceGuide::segment_importance`] (so the two compare).
     pub fn ground_radiance(&self, world: &World, x: DVec3) -> f64 {
         let up = x.normalize();
-        let ns = self.res.star_angles;
         let e: f64 = self
             .lights
             .iter()
             .enumerate()
             .map(|(li, lg)| {
-                let theta = up.dot(axis_of(world, li, lg)).clamp(-1.0, 1.0).acos();
-                let fj = (theta / PI * (ns - 1) as f64).clamp(0.0, (ns - 1) as f64);
-                let j0 = (fj as usize).min(ns - 2);
-                let w = fj - j0 as f64;
+                let (j0, w) = self.star_angle_cell(up, axis_of(world, li, lg));
                 world.light_pmf(li) * ((1.0 - w) * lg.ground_irradiance[j0] + w * lg.ground_irradiance[j0 + 1])
             })
             .sum();
@@ -679,6 +675,17 @@ impl RadianceGuide {
         lg.prob.extend(w.iter().map(|x| x / total));
     }
 
+    /// The star-angle node below the angle between `up` and a light's `axis`, and the weight of
+    /// the one above it.
+    #[inline]
+    fn star_angle_cell(&self, up: DVec3, axis: DVec3) -> (usize, f64) {
+        let ns = self.res.star_angles;
+        let theta = up.dot(axis).clamp(-1.0, 1.0).acos();
+        let fj = (theta / PI * (ns - 1) as f64).clamp(0.0, (ns - 1) as f64);
+        let j0 = (fj as usize).min(ns - 2);
+        (j0, fj - j0 as f64)
+    }
+
     /// The four nodes around `x` (flat indices) and their bilinear weights, for a light along
     /// `axis`; with `x`'s local frame.
     #[inline]
@@ -688,13 +695,9 @@ impl RadianceGuide {
         let h = (r - self.ground_radius).max(0.0);
         let fi = ((h / ALTITUDE_SCALE).ln_1p() / self.log_span * (self.res.altitudes - 1) as f64)
             .clamp(0.0, (self.res.altitudes - 1) as f64);
-        let theta = up.dot(axis).clamp(-1.0, 1.0).acos();
-        let fj = (theta / PI * (self.res.star_angles - 1) as f64).clamp(0.0, (self.res.star_angles - 1) as f64);
-        let (i0, j0) = (
-            (fi as usize).min(self.res.altitudes - 2),
-            (fj as usize).min(self.res.star_angles - 2),
-        );
-        let (wi, wj) = (fi - i0 as f64, fj - j0 as f64);
+        let i0 = (fi as usize).min(self.res.altitudes - 2);
+        let (j0, wj) = self.star_angle_cell(up, axis);
+        let wi = fi - i0 as f64;
         let ns = self.res.star_angles;
         let idx = |i: usize, j: usize| i * ns + j;
         (

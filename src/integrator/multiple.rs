@@ -187,14 +187,16 @@ pub fn multiple_scattering(
         let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, iv.t0);
         let night = ps.has_night_light();
         let full = (fly || !sampler.cuts_shadow() || night).then(|| atm.columns_r_mu(ra, mua, iv.t1 - iv.t0));
+        // Its optical depth per wavelength, once for all that follows.
+        let tau_full = full.as_ref().map(|f| Atmosphere::tau_from_columns(f, &ps.k));
         // On a segment that ends on the ground the guided share gives way to the light from
         // beyond it: `a_d I / (I + T L_ground)`, with the guide's in-scattering `I` along the
         // segment and its estimate of the ground's radiance (both lane means, so the share is
         // the same whichever wavelength leads the path). In front of a sky-lit ground (dusk
         // views of the ground) collisions in the air would take most samples for little light.
-        let a_d = match (&importance, &full, table) {
-            (Some(imp), Some(f), Some(t)) if iv.hits_ground && albedo > 0.0 => {
-                let tr = (-Atmosphere::tau_from_columns(f, &ps.k).mean()).exp();
+        let a_d = match (&importance, tau_full, table) {
+            (Some(imp), Some(tau), Some(t)) if iv.hits_ground && albedo > 0.0 => {
+                let tr = (-tau.mean()).exp();
                 let beyond = tr * albedo * t.ground_radiance(world, ray.at(iv.t1));
                 let inside = imp.total();
                 if inside + beyond > 0.0 {
@@ -213,11 +215,8 @@ pub fn multiple_scattering(
                 // Ω (a_d p_g + (1 − a_d) p_ff) p_dir (1 − a_next) T★ (without the columns the
                 // path cannot fly, and the competing strategy has no share).
                 Some(imp) => {
-                    let pg = match &full {
-                        Some(f) => {
-                            let tau_full = Atmosphere::tau_from_columns(f, &ps.k);
-                            guided_density(imp, n.t, n.escape_pre, tau_full, n.solid_angle)
-                        }
+                    let pg = match tau_full {
+                        Some(tau) => guided_density(imp, n.t, n.escape_pre, tau, n.solid_angle),
                         None => SampledSpectrum::zero(),
                     };
                     SampledSpectrum::from_fn(|k| {
@@ -254,7 +253,7 @@ pub fn multiple_scattering(
         // The path's own collision: free flight with the hero's extinction, or (share a_d)
         // from the guide's importance along the segment.
         let full = full.expect("computed whenever the path flies");
-        let tau_full = Atmosphere::tau_from_columns(&full, &ps.k);
+        let tau_full = tau_full.expect("computed with the columns");
         let collision = match &importance {
             Some(imp) if u_ff < a_d => {
                 let u = u_ff / a_d;
