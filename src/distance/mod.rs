@@ -71,8 +71,50 @@ pub const PRODUCT_BINS: usize = 4;
 pub const PRODUCT_SPREAD: f64 = 3.0;
 /// The smallest weight of a `shadow-aware-product` piece, relative to the largest.
 pub const PRODUCT_FLOOR: f64 = 1e-3;
+/// `shadow-aware-product` halves (in opacity) a piece whose ends' star log-transmittances
+/// differ by more than this (lanes' mean, floored like the weights), the largest difference
+/// first, up to [`PRODUCT_MAX_BINS`] pieces per lit interval.
+pub const PRODUCT_SPLIT: f64 = 0.5;
+/// Most pieces of one lit interval of `shadow-aware-product`.
+pub const PRODUCT_MAX_BINS: usize = 8;
 /// Most pieces a prepared sampler holds (two lit intervals, each cut into bins).
-const MAX_PIECES: usize = 2 * PRODUCT_BINS;
+const MAX_PIECES: usize = 2 * PRODUCT_MAX_BINS;
+
+/// Each constituent's phase function `p_c(ω·d)` for one scattering direction, per wavelength
+/// (see [`PreparedDistance::with_whole_columns`]).
+#[derive(Clone, Copy, Debug)]
+pub struct ScatterWeights(pub [SampledSpectrum; MAX_CONSTITUENTS]);
+
+impl ScatterWeights {
+    /// `ln(Σ σ_s,c p_c ρ_c / Σ σ_t,c ρ_c)` at radius `r` per wavelength, `−∞` where nothing scatters
+    /// (the product's floor takes it). At the atmosphere's top edge, where the densities end,
+    /// the ratio just below it (it only enters as the weight at a piece's end); where nothing
+    /// is there at all, the largest constituent's ratio.
+    fn log_albedo(&self, atm: &Atmosphere, k: &Coefficients, r: f64) -> SampledSpectrum {
+        let d = atm.densities(r.min(atm.top_radius - 1.0));
+        let (mut num, mut den) = (SampledSpectrum::zero(), SampledSpectrum::zero());
+        for c in 0..k.count {
+            if d[c] > 0.0 {
+                num += k.sigma_s[c] * (self.0[c] * d[c]);
+                den += k.sigma_t[c] * d[c];
+            }
+        }
+        SampledSpectrum::from_fn(|l| {
+            if den[l] > 0.0 {
+                (num[l] / den[l]).ln()
+            } else {
+                let ratio = |c: usize| {
+                    if k.sigma_t[c][l] > 0.0 {
+                        k.sigma_s[c][l] * self.0[c][l] / k.sigma_t[c][l]
+                    } else {
+                        0.0
+                    }
+                };
+                (0..k.count).map(ratio).fold(0.0, f64::max).ln()
+            }
+        })
+    }
+}
 
 /// A sampled distance.
 #[derive(Clone, Copy, Debug)]
@@ -126,14 +168,21 @@ impl PreparedDistance {
         star_dir: DVec3,
         shadow_radius: f64,
     ) -> Self {
-        Self::with_whole_columns(kind, atm, k, ray, iv, star_dir, shadow_radius, None)
+        Self::with_whole_columns(kind, atm, k, ray, iv, star_dir, shadow_radius, None, None)
     }
 
     /// [`PreparedDistance::new`] reusing the caller's columns of the whole interval `iv`
     /// (`whole`), wherever an interval to be sampled is the whole one (always for `nds` and
     /// `free-flight`, and for `shadow-aware` on unshadowed rays): a path tracer that needs them
     /// anyway saves an optical depth per segment.
-    #[allow(clippy::too_many_arguments)] // the seven of `new`, plus the optional reuse
+    ///
+    /// `scatter`, if given, holds each constituent's phase function `p_c(ω·d)` towards the
+    /// star (per wavelength): `shadow-aware-product` then also follows the
+    /// phase-weighted scattering albedo `Σ σ_s,c p_c ρ_c / σ_t` along the ray (see
+    /// [`ScatterWeights`]), so its density is `∝ Σ σ_s,c p_c ρ_c T T★` rather than
+    /// `σ_t T T★`: near the horizon at dusk ozone absorbs three times what the air scatters at
+    /// 25 km, and the forward-peaked aerosols outshine the air below 8 km.
+    #[allow(clippy::too_many_arguments)] // the seven of `new`, plus the optional reuse and weights
     pub fn with_whole_columns(
         kind: DistanceSamplerKind,
         atm: &Atmosphere,
@@ -143,6 +192,7 @@ impl PreparedDistance {
         star_dir: DVec3,
         shadow_radius: f64,
         whole: Option<&Columns>,
+        scatter: Option<&ScatterWeights>,
     ) -> Self {
         let (l1, l2) = (iv.t0, iv.t1);
         let lit = if kind.cuts_shadow() {
@@ -187,17 +237,27 @@ impl PreparedDistance {
                 // changes along it (by more than PRODUCT_SPREAD, lanes' mean), which keeps the
                 // cost near shadow-aware's elsewhere.
                 let ell = |t: f64| {
-                    atm.optical_depth_to_space(&Ray::new(ray.at(t), star_dir), k)
-                        .map(|x| -x)
+                    let x = ray.at(t);
+                    let l = atm.optical_depth_to_space(&Ray::new(x, star_dir), k).map(|x| -x);
+                    match scatter {
+                        Some(w) => l + w.log_albedo(atm, k, x.length()),
+                        None => l,
+                    }
                 };
                 let (ea, eb) = (ell(a), ell(b));
                 if (ea.mean() - eb.mean()).abs() > PRODUCT_SPREAD.ln() {
-                    let mut start = ea;
-                    for (pa, pb, pcol) in product_bins(atm, k, ray, a, b, &col) {
-                        let end = if pb >= b { eb } else { ell(pb) };
+                    let most = if scatter.is_some() {
+                        PRODUCT_MAX_BINS
+                    } else {
+                        PRODUCT_BINS
+                    };
+                    let edges = product_edges(atm, k, ray, a, b, &col, ea, eb, &ell, most);
+                    for j in 0..edges.count - 1 {
+                        let (pa, ca, e0) = edges.at[j];
+                        let (pb, cb, e1) = edges.at[j + 1];
+                        let pcol: Columns = std::array::from_fn(|c| (cb[c] - ca[c]).max(0.0));
                         p.push_piece((pa, pb), pcol, &mut before, k);
-                        p.ell[p.pieces - 1] = [start, end];
-                        start = end;
+                        p.ell[p.pieces - 1] = [e0, e1];
                     }
                 } else {
                     p.push_piece((a, b), col, &mut before, k);
@@ -387,6 +447,84 @@ fn piece_density(w: f64, sigma_t: f64, tau: f64, norm: f64) -> f64 {
     } else {
         p
     }
+}
+
+/// The edges of a product-sampled lit interval: position, columns from its start, and the
+/// star's log-transmittance there.
+struct ProductEdges {
+    count: usize,
+    at: [(f64, Columns, SampledSpectrum); PRODUCT_MAX_BINS + 1],
+}
+
+/// Cuts `[a, b]` (columns `col`, star log-transmittances `ea`, `eb` at the ends, `ell` at any
+/// point) into [`PRODUCT_BINS`] pieces of equal opacity at the lanes' mean extinction, then
+/// halves (in that opacity) the piece whose ends' log-transmittances differ most, while that
+/// difference exceeds [`PRODUCT_SPLIT`] and fewer than [`PRODUCT_MAX_BINS`] pieces exist.
+/// Near the terminator `T★` climbs from nothing to nearly 1 inside the first of the equal
+/// pieces that reaches high air, and one exponential in opacity cannot follow it there.
+#[allow(clippy::too_many_arguments)] // the interval, its columns, and its ends' weights
+fn product_edges(
+    atm: &Atmosphere,
+    k: &Coefficients,
+    ray: &Ray,
+    a: f64,
+    b: f64,
+    col: &Columns,
+    ea: SampledSpectrum,
+    eb: SampledSpectrum,
+    ell: &dyn Fn(f64) -> SampledSpectrum,
+    most: usize,
+) -> ProductEdges {
+    let zero_col = [0.0; MAX_CONSTITUENTS];
+    let mut e = ProductEdges {
+        count: 1,
+        at: [(a, zero_col, ea); PRODUCT_MAX_BINS + 1],
+    };
+    for (_, pb, pcol) in product_bins(atm, k, ray, a, b, col) {
+        let prev = e.at[e.count - 1].1;
+        let cum: Columns = std::array::from_fn(|c| prev[c] + pcol[c]);
+        let end = if pb >= b { eb } else { ell(pb) };
+        e.at[e.count] = (pb, if pb >= b { *col } else { cum }, end);
+        e.count += 1;
+    }
+    let n = k.count;
+    let mean: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|c| if c < n { k.sigma_t[c].mean() } else { 0.0 });
+    let opacity_at = |c: &Columns| (0..n).map(|i| mean[i] * c[i]).sum::<f64>();
+    let (r0, mu0) = ray.origin_radius_mu();
+    let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, a);
+    while e.count - 1 < most {
+        // The weights are floored at PRODUCT_FLOOR of the largest: differences below it do not count.
+        let top = e.at[..e.count]
+            .iter()
+            .map(|x| x.2.mean())
+            .fold(f64::NEG_INFINITY, f64::max);
+        let floored = |x: f64| x.max(top + PRODUCT_FLOOR.ln());
+        // Of the pieces that differ by more than PRODUCT_SPLIT, the one with the most mass
+        // times difference: a dim piece near the shadow matters less than a bright one.
+        let (mut worst, mut score) = (None, 0.0);
+        for j in 0..e.count - 1 {
+            let (e0, e1) = (floored(e.at[j].2.mean()), floored(e.at[j + 1].2.mean()));
+            let d = (e1 - e0).abs();
+            let (o0, o1) = (opacity_at(&e.at[j].1), opacity_at(&e.at[j + 1].1));
+            let mass = (e0.max(e1) - top - o0).exp() * opacity(o1 - o0);
+            if d > PRODUCT_SPLIT && d * mass > score {
+                (worst, score) = (Some(j), d * mass);
+            }
+        }
+        let Some(j) = worst else { break };
+        let target = 0.5 * (opacity_at(&e.at[j].1) + opacity_at(&e.at[j + 1].1));
+        let Some((s, c)) = atm.invert_in_segment(ra, mua, b - a, col, target, &mean) else {
+            break;
+        };
+        let t = a + s;
+        if !(t > e.at[j].0 && t < e.at[j + 1].0) {
+            break;
+        }
+        e.at.copy_within(j + 1..e.count, j + 2);
+        e.at[j + 1] = (t, c, ell(t));
+        e.count += 1;
+    }
+    e
 }
 
 /// Cuts `[a, b]` (columns `col`) into [`PRODUCT_BINS`] pieces of equal opacity at the lanes'

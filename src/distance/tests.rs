@@ -225,3 +225,141 @@ fn product_density_tracks_the_star_transmittance() {
         hi / lo
     );
 }
+
+/// The full model (ozone, aerosols) of `scenes/fig8.toml`, star 5.711° below the horizon.
+fn full_scene() -> Scene {
+    Scene::load(None, &["star.irradiance=unit".into(), "atmosphere.preset=full".into()]).unwrap()
+}
+
+/// The phase function `p_c(ω·d)` per constituent for a ray and the star, at wavelengths `wl`.
+fn weights_for(s: &Scene, wl: &SampledWavelengths, ray: &Ray) -> ScatterWeights {
+    let mu = s.star().direction().dot(ray.dir);
+    let mut w = [SampledSpectrum::zero(); MAX_CONSTITUENTS];
+    for (c, con) in s.world.atmosphere.constituents.iter().enumerate() {
+        w[c] = con.phase.eval(mu, wl);
+    }
+    ScatterWeights(w)
+}
+
+/// The fine product (scattering albedo, refined pieces) on the full model in every shadow case:
+/// its samples fit its pdf (chi-square), the returned pdf is `pdf()`'s, and the pdf integrates
+/// to 1 at every wavelength.
+#[test]
+fn fine_product_fits_its_pdf_and_is_normalised() {
+    let s = full_scene();
+    let atm = &s.world.atmosphere;
+    let wl = SampledWavelengths {
+        lambda: [450.0, 550.0, 600.0, 700.0],
+        pdf: [1.0; 4],
+    };
+    let k = atm.coefficients(&wl);
+    let cases = rays_by_case(&s);
+    let alpha = sidak_alpha(0.01, cases.len());
+    let kind = DistanceSamplerKind::ShadowAwareProduct;
+    let mut refined = 0;
+    for (case, ray) in &cases {
+        let iv = s.world.interval(ray).unwrap();
+        let w = weights_for(&s, &wl, ray);
+        let prep = PreparedDistance::with_whole_columns(
+            kind,
+            atm,
+            &k,
+            ray,
+            iv,
+            s.star().direction(),
+            s.world.shadow_radius(),
+            None,
+            Some(&w),
+        );
+        if prep.is_empty() {
+            assert_eq!(*case, ShadowCase::FullyShadowed);
+            continue;
+        }
+        refined += usize::from(prep.pieces > PRODUCT_BINS);
+        let mut st = Stream::new(7, *case as u64, 3);
+        let trials = 40_000;
+        let mut samples = Vec::new();
+        for _ in 0..trials {
+            if let Some(d) = prep.sample(atm, &k, ray, st.uniform()) {
+                let p = prep.pdf(atm, &k, ray, d.t);
+                for j in 0..4 {
+                    assert!(
+                        (d.pdf[j] - p[j]).abs() <= 1e-5 * p[j],
+                        "{case:?}: {} vs {}",
+                        d.pdf[j],
+                        p[j]
+                    );
+                }
+                samples.push([d.t, 0.0]);
+            }
+        }
+        let lo = prep.lit.intervals[0].0;
+        let hi = prep.lit.intervals[prep.lit.count - 1].1;
+        let chi = Chi2::line([lo, hi], 31);
+        let p = chi.p_value_trials(&samples, trials, |t, _| prep.pdf(atm, &k, ray, t)[0]);
+        assert!(p >= alpha, "fine product in {case:?}: chi-square p = {p:.2e}");
+        for j in 0..4 {
+            let total: f64 = prep.lit.intervals[..prep.lit.count]
+                .iter()
+                .map(|&(a, b)| integrate(|t| prep.pdf(atm, &k, ray, t)[j], a, b, 1e-9, 0.0))
+                .sum();
+            assert!((total - 1.0).abs() < 1e-5, "{case:?} λ{j}: ∫pdf = {total}");
+        }
+    }
+    assert!(refined > 0, "no case refined its pieces");
+}
+
+/// Power of the fine product: on the full model at dusk (looking 5° up towards the star 5.711°
+/// below the horizon, fig8's bright band) the distance part of the single-scattering estimate
+/// `Σ σ_s,c p_c ρ_c T T★ / p(t)` has a relative variance (by quadrature) at least 6× below the
+/// plain product's and under 0.15; the plain product, whose density is `∝ σ_t T T★`, misses
+/// ozone's absorption at 20–35 km (three times the air's scattering at 550 nm) and the
+/// aerosols' forward peak low down (measured: 0.54 plain, 0.018 fine).
+#[test]
+fn fine_product_follows_the_scattering_albedo() {
+    let s = full_scene();
+    let atm = &s.world.atmosphere;
+    let wl = SampledWavelengths::monochromatic(550.0);
+    let k = atm.coefficients(&wl);
+    let o = DVec3::new(0.0, 0.0, atm.planet_radius + 1.0);
+    let ray = Ray::new(o, s.view_direction(5.0, 0.0));
+    let iv = s.world.interval(&ray).unwrap();
+    let star = s.star().direction();
+    let w = weights_for(&s, &wl, &ray);
+    let prep = |fine: bool| {
+        PreparedDistance::with_whole_columns(
+            DistanceSamplerKind::ShadowAwareProduct,
+            atm,
+            &k,
+            &ray,
+            iv,
+            star,
+            s.world.shadow_radius(),
+            None,
+            fine.then_some(&w),
+        )
+    };
+    let f = |t: f64| {
+        let x = ray.at(t);
+        let to = Ray::new(x, star);
+        if s.world.ground.occluded(&to) {
+            return 0.0;
+        }
+        let d = atm.densities(x.length());
+        let sc: f64 = (0..k.count).map(|c| k.sigma_s[c][0] * w.0[c][0] * d[c]).sum();
+        sc * (-atm.optical_depth(&ray, iv.t0, t, &k)[0] - atm.optical_depth_to_space(&to, &k)[0]).exp()
+    };
+    let relvar = |p: &PreparedDistance| {
+        let (mut m1, mut m2) = (0.0, 0.0);
+        for &(a, b) in &p.lit.intervals[..p.lit.count] {
+            // The integrand lives in the first few hundred km of the lit interval.
+            let b = b.min(a + 600e3);
+            m1 += integrate(f, a, b, 1e-7, 0.0);
+            m2 += integrate(|t| f(t).powi(2) / p.pdf(atm, &k, &ray, t)[0], a, b, 1e-7, 0.0);
+        }
+        m2 / (m1 * m1) - 1.0
+    };
+    let (plain, fine) = (relvar(&prep(false)), relvar(&prep(true)));
+    println!("relative variance of the distance weight: plain {plain:.4}, fine {fine:.4}");
+    assert!(fine < 0.15 && fine * 6.0 < plain, "plain {plain:.4}, fine {fine:.4}");
+}

@@ -52,8 +52,9 @@ struct PhaseVertex {
     ray: Ray,
     iv: crate::atmosphere::AtmosphereInterval,
     t: f64,
-    /// The NEE distance sampler of that segment.
+    /// The NEE distance sampler of that segment, and whether it was the fine product.
     sampler: DistanceSamplerKind,
+    fine: bool,
     /// `q·p_ff,k(t)·p_phase,k(ω)` of the collision and direction, per wavelength.
     p_b: SampledSpectrum,
 }
@@ -142,6 +143,10 @@ pub fn multiple_scattering(
         } else {
             sampler
         };
+        // At one wavelength the camera ray's NEE (the single scattering) takes the fine
+        // product: later segments' NEE carries less of the light for the same extra cost, and
+        // with four wavelengths the lanes' densities differ more than the fine pieces gain.
+        let fine = depth == 1 && ps.wl.is_monochromatic();
         let Some(iv) = world.interval(&ray) else {
             // A camera ray that misses the atmosphere (from orbit) sees the background itself.
             if depth == 1
@@ -208,7 +213,7 @@ pub fn multiple_scattering(
             _ => a_d,
         };
         // Next-event estimation of a light along this segment.
-        if let Some(n) = segment_nee(world, sampler, &ray, iv, ps, omega_u, u_nee, full.as_ref()) {
+        if let Some(n) = segment_nee(world, sampler, &ray, iv, ps, omega_u, u_nee, full.as_ref(), fine) {
             let competing = if light_mis { q } else { 0.0 };
             let p_dir = mixture.density(world, n.x, n.omega, n.p_phase, n.sigma_s);
             let p_escape = match &importance {
@@ -332,6 +337,7 @@ pub fn multiple_scattering(
                     iv,
                     t,
                     sampler,
+                    fine,
                     p_b: p * q,
                 });
                 ray = Ray::new(x, dir);
@@ -598,7 +604,19 @@ fn p_nee_over_p_b(
     escape: SampledSpectrum,
 ) -> SampledSpectrum {
     let atm = &world.atmosphere;
-    let prep = PreparedDistance::new(pv.sampler, atm, &ps.k, &pv.ray, pv.iv, omega, world.shadow_radius());
+    let weights = (pv.fine && pv.sampler == DistanceSamplerKind::ShadowAwareProduct)
+        .then(|| super::single::scatter_weights(world, ps, omega.dot(pv.ray.dir)));
+    let prep = PreparedDistance::with_whole_columns(
+        pv.sampler,
+        atm,
+        &ps.k,
+        &pv.ray,
+        pv.iv,
+        omega,
+        world.shadow_radius(),
+        None,
+        weights.as_ref(),
+    );
     let p_a = prep.pdf(atm, &ps.k, &pv.ray, pv.t) * world.light_pmf(li) / world.lights()[li].solid_angle();
     let p_b = pv.p_b * escape;
     SampledSpectrum::from_fn(|k| if p_b[k] > 0.0 { p_a[k] / p_b[k] } else { 0.0 })

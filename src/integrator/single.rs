@@ -13,8 +13,8 @@
 //! is unbiased per wavelength.
 
 use super::{PathSpectra, SingleScattering};
-use crate::atmosphere::{AtmosphereInterval, Columns};
-use crate::distance::{DistanceSamplerKind, PreparedDistance};
+use crate::atmosphere::{AtmosphereInterval, Columns, MAX_CONSTITUENTS};
+use crate::distance::{DistanceSamplerKind, PreparedDistance, ScatterWeights};
 use crate::math::{DVec3, Ray};
 use crate::sampling::Stream;
 use crate::spectral::SampledSpectrum;
@@ -99,7 +99,11 @@ pub fn single_scattering_parts(
     } else {
         zero
     };
-    let Some(n) = segment_nee(world, settings.sampler, ray, iv, ps, omega_u, u, None) else {
+    // The fine product only where the lanes share one wavelength (a line of sight at one
+    // wavelength: probes, photometry): with four wavelengths the lanes' densities differ more
+    // than the fine pieces gain, and the image costs twice as much for the same error.
+    let fine = ps.wl.is_monochromatic();
+    let Some(n) = segment_nee(world, settings.sampler, ray, iv, ps, omega_u, u, None, fine) else {
         return (zero, night);
     };
     let l = n.f / settings.mis.combine(n.p_nee);
@@ -107,9 +111,22 @@ pub fn single_scattering_parts(
     (l, night)
 }
 
+/// Each constituent's phase function `p_c(μ)`, `μ` the cosine between the light's direction
+/// and the ray's.
+pub fn scatter_weights(world: &World, ps: &PathSpectra, mu: f64) -> ScatterWeights {
+    let mut w = [SampledSpectrum::zero(); MAX_CONSTITUENTS];
+    for (c, con) in world.atmosphere.constituents.iter().enumerate() {
+        w[c] = con.phase.eval(mu, &ps.wl);
+    }
+    ScatterWeights(w)
+}
+
 /// Next-event estimation of a light along one segment `iv` of `ray`: the light and its
 /// direction from `omega_u`, the distance from `u` with `sampler`. `whole`, if given, holds the
 /// columns of the whole segment (see [`PreparedDistance::with_whole_columns`]).
+/// `fine`: with `shadow-aware-product`, follow the phase-weighted scattering albedo and refine
+/// the pieces where the star's transmittance climbs (see [`PreparedDistance::with_whole_columns`];
+/// the camera ray's segment at one wavelength); else the plain product.
 #[allow(clippy::too_many_arguments)]
 pub fn segment_nee(
     world: &World,
@@ -120,11 +137,26 @@ pub fn segment_nee(
     omega_u: [f64; 2],
     u: f64,
     whole: Option<&Columns>,
+    fine: bool,
 ) -> Option<NeeSample> {
     let atm = &world.atmosphere;
     let (li, pmf, omega) = world.sample_light(omega_u);
     let light = &world.lights()[li];
-    let prep = PreparedDistance::with_whole_columns(sampler, atm, &ps.k, ray, iv, omega, world.shadow_radius(), whole);
+    // The phase functions towards the light, for the product sampler and the estimate alike.
+    let mu = omega.dot(ray.dir);
+    let weights = scatter_weights(world, ps, mu);
+    let product = (fine && sampler == DistanceSamplerKind::ShadowAwareProduct).then_some(&weights);
+    let prep = PreparedDistance::with_whole_columns(
+        sampler,
+        atm,
+        &ps.k,
+        ray,
+        iv,
+        omega,
+        world.shadow_radius(),
+        whole,
+        product,
+    );
     if prep.is_empty() {
         return None;
     }
@@ -144,13 +176,12 @@ pub fn segment_nee(
     let tau_light = atm.optical_depth_to_space(&to_light, &ps.k);
 
     // Scattering towards the camera: Σ_c σ_s,c ρ_c p_c(ω·d).
-    let mu = omega.dot(ray.dir);
     let d = atm.densities(x.length());
     let mut scatter = SampledSpectrum::zero();
     let mut sigma_s = SampledSpectrum::zero();
-    for (c, con) in atm.constituents.iter().enumerate() {
+    for c in 0..atm.constituents.len() {
         if d[c] > 0.0 {
-            scatter += ps.k.sigma_s[c] * (con.phase.eval(mu, &ps.wl) * d[c]);
+            scatter += ps.k.sigma_s[c] * (weights.0[c] * d[c]);
             sigma_s += ps.k.sigma_s[c] * d[c];
         }
     }

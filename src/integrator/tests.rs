@@ -312,6 +312,69 @@ fn estimators_are_unbiased_on_all_lines_of_sight() {
     unbiased_on_all_lines(0.015, (200_000, 25_600_000));
 }
 
+/// Mean and standard error of `n` single-scattering estimates at each of [`WL`] alone (all
+/// four lanes at one wavelength, where `shadow-aware-product` takes its fine form).
+fn estimate_mono(s: &Scene, ray: &Ray, seed: u64, n: usize) -> ([f64; 4], [f64; 4], usize) {
+    use rayon::prelude::*;
+    let settings = single_settings(s);
+    let (mut m1, mut m2) = ([0.0; 4], [0.0; 4]);
+    for j in 0..4 {
+        let ps = PathSpectra::new(&s.world, SampledWavelengths::monochromatic(WL[j]));
+        assert!(ps.wl.is_monochromatic());
+        let (a, b) = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let mut st = Stream::new(i as u64, j as u64, seed);
+                let x = single_scattering(&s.world, &settings, ray, &ps, &mut st)[0];
+                (x, x * x)
+            })
+            .reduce(|| (0.0, 0.0), |p, q| (p.0 + q.0, p.1 + q.1));
+        (m1[j], m2[j]) = (a, b);
+    }
+    let (mean, se) = mean_and_stderr(m1, m2, n);
+    (mean, se, n)
+}
+
+/// `shadow-aware-product` with its scattering albedo and refined pieces on the full model
+/// (ozone, forward-peaked aerosols), where the albedo varies along the ray: against the
+/// quadrature reference at four wavelengths (each alone) on fig8's bright band (5° up towards
+/// the star), 20° across, the zenith, and from 10 km at −12°, `|mean − ref| < 4σ` with 4σ at
+/// most 1.5 %.
+#[test]
+fn fine_product_is_unbiased_on_the_full_model() {
+    let lines = [
+        (-5.711, 1.0, 5.0, 0.0),
+        (-5.711, 1.0, 20.0, 90.0),
+        (-5.711, 1.0, 90.0, 0.0),
+        (-12.0, 10_000.0, 5.0, 0.0),
+    ];
+    for (li, &(star_el, alt, el, az)) in lines.iter().enumerate() {
+        let s = line_scene(
+            star_el,
+            alt,
+            &["atmosphere.preset=full", "render.sampler=shadow-aware-product"],
+        );
+        let ray = line_ray(&s, el, az);
+        let reference = WL.map(|l| reference_single(&s.world, &ray, l, DiskRule::default()));
+        let (mean, se, n) = estimate_mono(&s, &ray, 90 + li as u64, 40_000);
+        eprintln!(
+            "line {li}: 4σ/ref {:?}",
+            std::array::from_fn::<f64, 4, _>(|j| 4.0 * se[j] / reference[j])
+        );
+        for j in 0..4 {
+            assert!(
+                (mean[j] - reference[j]).abs() <= 4.0 * se[j] + 1e-4 * reference[j]
+                    && 4.0 * se[j] <= 0.015 * reference[j],
+                "line {li} λ {}: {:.6e} ± {:.2e} ({n} samples) vs {:.6e}",
+                WL[j],
+                mean[j],
+                se[j],
+                reference[j]
+            );
+        }
+    }
+}
+
 /// The same to 0.5 % at 4σ (many minutes on 2 cores): `cargo test --profile ci -- --ignored`.
 #[test]
 #[ignore]
