@@ -456,10 +456,11 @@ struct ProductEdges {
     at: [(f64, Columns, SampledSpectrum); PRODUCT_MAX_BINS + 1],
 }
 
-/// Cuts `[a, b]` (columns `col`, star log-transmittances `ea`, `eb` at the ends, `ell` at any
+/// Cuts `[a, b]` (columns `col`, log-weights `ea`, `eb` at the ends, `ell` at any
 /// point) into [`PRODUCT_BINS`] pieces of equal opacity at the lanes' mean extinction, then
-/// halves (in that opacity) the piece whose ends' log-transmittances differ most, while that
-/// difference exceeds [`PRODUCT_SPLIT`] and fewer than [`PRODUCT_MAX_BINS`] pieces exist.
+/// halves (in that opacity), while fewer than `most` pieces exist, the piece with the largest
+/// mass times log-weight difference among those whose ends differ by more than
+/// [`PRODUCT_SPLIT`].
 /// Near the terminator `T★` climbs from nothing to nearly 1 inside the first of the equal
 /// pieces that reaches high air, and one exponential in opacity cannot follow it there.
 #[allow(clippy::too_many_arguments)] // the interval, its columns, and its ends' weights

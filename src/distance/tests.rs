@@ -72,31 +72,43 @@ fn samplers_fit_their_pdf_in_every_case() {
                 continue;
             }
             let mut st = Stream::new(kind as u64, *case as u64, 1);
-            let trials = 40_000;
-            let mut samples = Vec::new();
-            for _ in 0..trials {
-                if let Some(d) = prep.sample(atm, &k, ray, st.uniform()) {
-                    // The returned pdf matches pdf() at the same distance.
-                    let p = prep.pdf(atm, &k, ray, d.t);
-                    for j in 0..4 {
-                        assert!(
-                            (d.pdf[j] - p[j]).abs() <= 1e-5 * p[j],
-                            "{kind} {case:?}: {} vs {}",
-                            d.pdf[j],
-                            p[j]
-                        );
-                    }
-                    samples.push([d.t, 0.0]);
-                }
-            }
-            // Bin over the hull of the sampled intervals.
-            let lo = prep.lit.intervals[0].0;
-            let hi = prep.lit.intervals[prep.lit.count - 1].1;
-            let chi = Chi2::line([lo, hi], 31);
-            let p = chi.p_value_trials(&samples, trials, |t, _| prep.pdf(atm, &k, ray, t)[0]);
+            let p = fit_p_value(&prep, atm, &k, ray, &mut st, &format!("{kind} {case:?}"));
             assert!(p >= alpha, "{kind} in {case:?}: chi-square p = {p:.2e}");
         }
     }
+}
+
+/// Draws 40 000 distances from `prep`, checks that each returned pdf is `pdf()`'s at the same
+/// distance, and returns the chi-square p-value of the samples against the pdf, binned over
+/// the hull of the sampled intervals.
+fn fit_p_value(
+    prep: &PreparedDistance,
+    atm: &Atmosphere,
+    k: &Coefficients,
+    ray: &Ray,
+    st: &mut Stream,
+    what: &str,
+) -> f64 {
+    let trials = 40_000;
+    let mut samples = Vec::new();
+    for _ in 0..trials {
+        if let Some(d) = prep.sample(atm, k, ray, st.uniform()) {
+            let p = prep.pdf(atm, k, ray, d.t);
+            for j in 0..4 {
+                assert!(
+                    (d.pdf[j] - p[j]).abs() <= 1e-5 * p[j],
+                    "{what}: {} vs {}",
+                    d.pdf[j],
+                    p[j]
+                );
+            }
+            samples.push([d.t, 0.0]);
+        }
+    }
+    let lo = prep.lit.intervals[0].0;
+    let hi = prep.lit.intervals[prep.lit.count - 1].1;
+    let chi = Chi2::line([lo, hi], 31);
+    chi.p_value_trials(&samples, trials, |t, _| prep.pdf(atm, k, ray, t)[0])
 }
 
 #[test]
@@ -277,26 +289,7 @@ fn fine_product_fits_its_pdf_and_is_normalised() {
         }
         refined += usize::from(prep.pieces > PRODUCT_BINS);
         let mut st = Stream::new(7, *case as u64, 3);
-        let trials = 40_000;
-        let mut samples = Vec::new();
-        for _ in 0..trials {
-            if let Some(d) = prep.sample(atm, &k, ray, st.uniform()) {
-                let p = prep.pdf(atm, &k, ray, d.t);
-                for j in 0..4 {
-                    assert!(
-                        (d.pdf[j] - p[j]).abs() <= 1e-5 * p[j],
-                        "{case:?}: {} vs {}",
-                        d.pdf[j],
-                        p[j]
-                    );
-                }
-                samples.push([d.t, 0.0]);
-            }
-        }
-        let lo = prep.lit.intervals[0].0;
-        let hi = prep.lit.intervals[prep.lit.count - 1].1;
-        let chi = Chi2::line([lo, hi], 31);
-        let p = chi.p_value_trials(&samples, trials, |t, _| prep.pdf(atm, &k, ray, t)[0]);
+        let p = fit_p_value(&prep, atm, &k, ray, &mut st, &format!("fine product {case:?}"));
         assert!(p >= alpha, "fine product in {case:?}: chi-square p = {p:.2e}");
         for j in 0..4 {
             let total: f64 = prep.lit.intervals[..prep.lit.count]
