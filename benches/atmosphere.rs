@@ -23,6 +23,7 @@ fn simple() -> Atmosphere {
             phase: PhaseFunction::Rayleigh,
             emission: None,
         }],
+        column_table: Default::default(),
     }
 }
 

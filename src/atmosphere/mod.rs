@@ -10,6 +10,7 @@
 
 pub mod chapman;
 pub mod coefficient;
+pub mod column_table;
 pub mod density;
 pub mod emission;
 
@@ -17,8 +18,8 @@ pub use coefficient::SpectralCoefficient;
 pub use density::DensityProfile;
 pub use emission::Emission;
 
-use crate::math::Ray;
 use crate::math::ray::radius_mu;
+use crate::math::{DVec3, Ray};
 use crate::phase::PhaseFunction;
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
 
@@ -46,6 +47,10 @@ pub struct Atmosphere {
     /// Radius of the top of the atmosphere (m); nothing scatters above it.
     pub top_radius: f64,
     pub constituents: Vec<Constituent>,
+    /// The columns to space on a grid, built on first use (see [`column_table`]): for the
+    /// samplers that only shape a density by the star's transmittance. Derived from the fields
+    /// above: `ColumnCache::default()` in a new atmosphere (a clone starts empty).
+    pub column_table: column_table::ColumnCache,
 }
 
 /// Per-constituent coefficients at reference density for one set of wavelengths.
@@ -226,6 +231,23 @@ impl Atmosphere {
         Self::tau_from_columns(&self.columns_to_space(ray), k)
     }
 
+    /// The optical depth from `x` out to space towards `dir`, interpolated in the
+    /// atmosphere's [`column_table`] (exact where the table has nothing: from below the datum
+    /// or through it). Within a few per cent where the star is not dimmed past recognition
+    /// (`tests`); for shaping sampling densities, never for a weight.
+    pub fn optical_depth_to_space_estimate(&self, x: DVec3, dir: DVec3, k: &Coefficients) -> SampledSpectrum {
+        let r = x.length();
+        let mu = if r > 0.0 {
+            (x.dot(dir) / r).clamp(-1.0, 1.0)
+        } else {
+            1.0
+        };
+        match self.column_table.get(self).columns_to_space(r, mu) {
+            Some(col) => Self::tau_from_columns(&col, k),
+            None => self.optical_depth_to_space(&Ray::new(x, dir), k),
+        }
+    }
+
     /// Optical depth of `[t0, t1]` along `ray` at the wavelengths of `k`.
     pub fn optical_depth(&self, ray: &Ray, t0: f64, t1: f64, k: &Coefficients) -> SampledSpectrum {
         let tau = Self::tau_from_columns(&self.columns(ray, t0, t1), k);
@@ -289,6 +311,23 @@ impl Atmosphere {
         tau: f64,
         weights: &[f64; MAX_CONSTITUENTS],
     ) -> Option<(f64, Columns)> {
+        self.invert_in_segment_within(r0, mu0, len, full, tau, weights, 1e-10)
+    }
+
+    /// [`Atmosphere::invert_in_segment`] stopping at `|f| ≤ rel_tol · τ*`: for the callers that
+    /// only need *some* point near the target, with its exact columns (the product sampler's
+    /// piece edges; each iteration is a column of every constituent).
+    #[allow(clippy::too_many_arguments)] // invert_in_segment's six, plus the tolerance
+    pub fn invert_in_segment_within(
+        &self,
+        r0: f64,
+        mu0: f64,
+        len: f64,
+        full: &Columns,
+        tau: f64,
+        weights: &[f64; MAX_CONSTITUENTS],
+        rel_tol: f64,
+    ) -> Option<(f64, Columns)> {
         if !(tau >= 0.0 && tau.is_finite()) || !(len >= 0.0) {
             return None;
         }
@@ -343,7 +382,7 @@ impl Atmosphere {
         for _ in 0..200 {
             let col = self.columns_r_mu(r0, mu0, s);
             let f = weighted(&col) - tau;
-            if f.abs() <= 1e-10 * tau {
+            if f.abs() <= rel_tol * tau {
                 return Some((s, col));
             }
             if f < 0.0 {

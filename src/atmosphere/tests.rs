@@ -56,6 +56,7 @@ pub(crate) fn earthlike(top: f64) -> Atmosphere {
                 emission: None,
             },
         ],
+        column_table: Default::default(),
     }
 }
 

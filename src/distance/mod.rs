@@ -12,10 +12,12 @@
 //! * `shadow-aware-product`: shadow-aware, times a piecewise-exponential estimate of the
 //!   transmittance towards the star (after Villeneuve et al. 2021, "Practical product sampling
 //!   for single scattering in media"): the star's optical depth `τ★` is evaluated at the ends of
-//!   each lit interval, and an interval whose ends see it differ by more than
-//!   `ln`[`PRODUCT_SPREAD`] is cut into [`PRODUCT_BINS`] pieces of equal opacity (at the lanes'
-//!   mean extinction, so the pieces do not depend on which lane is the hero) with `τ★` at every
-//!   edge. Inside a piece `ln T★` is interpolated linearly in the camera-side opacity `s`, so
+//!   each lit interval (interpolated in the atmosphere's
+//!   [`column_table`](crate::atmosphere::column_table), since it only shapes the density: the
+//!   weights divide by the same density), and an interval whose ends see it differ by more
+//!   than `ln`[`PRODUCT_SPREAD`] is cut into [`PRODUCT_BINS`] pieces of equal opacity (to
+//!   within [`EDGE_TOLERANCE`], at the lanes' mean extinction, so the pieces do not depend on
+//!   which lane is the hero) with `τ★` at every edge. Inside a piece `ln T★` is interpolated linearly in the camera-side opacity `s`, so
 //!   the density in `s` is `∝ e^{−s}·e^{ℓ₀ + (ℓ₁−ℓ₀)s/Δ}` — one exponential, drawn exactly —
 //!   and the pdf is `e^{ℓ(t)} σ_t T(l1, t) / Σ_j m_j`. The log-weights are taken relative to
 //!   the largest and floored at `ln`[`PRODUCT_FLOOR`], so no lit point loses its density. Near
@@ -75,6 +77,10 @@ pub const PRODUCT_FLOOR: f64 = 1e-3;
 /// differ by more than this (lanes' mean, floored like the weights), the largest difference
 /// first, up to [`PRODUCT_MAX_BINS`] pieces per lit interval.
 pub const PRODUCT_SPLIT: f64 = 0.5;
+/// How near its target opacity (relative) a `shadow-aware-product` piece edge is placed: an
+/// edge needs exact columns, not an exact place (the pieces need not be of equal opacity), and
+/// each step of the inversion costs a column of every constituent.
+const EDGE_TOLERANCE: f64 = 0.05;
 /// Most pieces of one lit interval of `shadow-aware-product`.
 pub const PRODUCT_MAX_BINS: usize = 8;
 /// Most pieces a prepared sampler holds (two lit intervals, each cut into bins).
@@ -236,9 +242,11 @@ impl PreparedDistance {
                 // The star's log-transmittance at the ends; the interval is cut only where it
                 // changes along it (by more than PRODUCT_SPREAD, lanes' mean), which keeps the
                 // cost near shadow-aware's elsewhere.
+                // (`T★` from the atmosphere's column table: it only shapes the density, and
+                // the Chapman columns of every edge cost as much as the rest of the NEE.)
                 let ell = |t: f64| {
                     let x = ray.at(t);
-                    let l = atm.optical_depth_to_space(&Ray::new(x, star_dir), k).map(|x| -x);
+                    let l = atm.optical_depth_to_space_estimate(x, star_dir, k).map(|x| -x);
                     match scatter {
                         Some(w) => l + w.log_albedo(atm, k, x.length()),
                         None => l,
@@ -457,10 +465,10 @@ struct ProductEdges {
 }
 
 /// Cuts `[a, b]` (columns `col`, log-weights `ea`, `eb` at the ends, `ell` at any
-/// point) into [`PRODUCT_BINS`] pieces of equal opacity at the lanes' mean extinction, then
-/// halves (in that opacity), while fewer than `most` pieces exist, the piece with the largest
-/// mass times log-weight difference among those whose ends differ by more than
-/// [`PRODUCT_SPLIT`].
+/// point) into [`PRODUCT_BINS`] pieces of equal opacity (to within [`EDGE_TOLERANCE`]) at the
+/// lanes' mean extinction, then halves (in that opacity, as nearly), while fewer than `most`
+/// pieces exist, the piece with the largest mass times log-weight difference among those whose
+/// ends differ by more than [`PRODUCT_SPLIT`].
 /// Near the terminator `T★` climbs from nothing to nearly 1 inside the first of the equal
 /// pieces that reaches high air, and one exponential in opacity cannot follow it there.
 #[allow(clippy::too_many_arguments)] // the interval, its columns, and its ends' weights
@@ -514,7 +522,7 @@ fn product_edges(
         }
         let Some(j) = worst else { break };
         let target = 0.5 * (opacity_at(&e.at[j].1) + opacity_at(&e.at[j + 1].1));
-        let Some((s, c)) = atm.invert_in_segment(ra, mua, b - a, col, target, &mean) else {
+        let Some((s, c)) = atm.invert_in_segment_within(ra, mua, b - a, col, target, &mean, EDGE_TOLERANCE) else {
             break;
         };
         let t = a + s;
@@ -528,8 +536,9 @@ fn product_edges(
     e
 }
 
-/// Cuts `[a, b]` (columns `col`) into [`PRODUCT_BINS`] pieces of equal opacity at the lanes'
-/// mean extinction; fewer where the inversion cannot place an edge. Each piece with its columns.
+/// Cuts `[a, b]` (columns `col`) into [`PRODUCT_BINS`] pieces of equal opacity (to within
+/// [`EDGE_TOLERANCE`]) at the lanes' mean extinction; fewer where the inversion cannot place an
+/// edge. Each piece with its columns.
 fn product_bins(
     atm: &Atmosphere,
     k: &Coefficients,
@@ -549,7 +558,7 @@ fn product_bins(
     if tau > 0.0 && tau.is_finite() {
         for j in 1..PRODUCT_BINS {
             let target = -(-(j as f64) / PRODUCT_BINS as f64 * o).ln_1p();
-            if let Some((s, c)) = atm.invert_in_segment(ra, mua, b - a, col, target, &mean) {
+            if let Some((s, c)) = atm.invert_in_segment_within(ra, mua, b - a, col, target, &mean, EDGE_TOLERANCE) {
                 let t = a + s;
                 if t > edges[count - 1].0 && t < b {
                     edges[count] = (t, c);

@@ -497,7 +497,7 @@ impl RadianceGuide {
                     let f = step as f64 / TRANSPORT_STEPS as f64;
                     let tb = iv.t0 + len * f * f * f;
                     let db = atm.densities(crate::math::ray::radius_mu(r0, mu0, tb).0);
-                    let dtau = approx_tau(atm, &ray, ta, tb, &da, &db, &mean_k);
+                    let dtau = approx_tau(atm, &ray, (ta, tb), (&da, &db), &mean_k, true);
                     da = db;
                     if dtau > 0.0 {
                         let y = ray.at(0.5 * (ta + tb));
@@ -557,7 +557,7 @@ impl RadianceGuide {
             let (r, _) = crate::math::ray::radius_mu(r0, mu0, t);
             let d = atm.densities(r);
             if e > 0 {
-                tau += approx_tau(atm, ray, out.t[e - 1], t, &d_prev, &d, &mean_k);
+                tau += approx_tau(atm, ray, (out.t[e - 1], t), (&d_prev, &d), &mean_k, false);
             }
             d_prev = d;
             out.t[e] = t;
@@ -755,28 +755,48 @@ impl RadianceGuide {
     }
 }
 
-/// The optical depth (at extinctions `k` per unit density) of `[ta, tb]` on `ray` from the
-/// densities `da`, `db` at its ends: each constituent's density taken as exponential in
+/// The optical depth (at extinctions `k` per unit density) of `span = [ta, tb]` on `ray` from
+/// the densities `ends` at its ends: each constituent's density taken as exponential in
 /// distance between them (their logarithmic mean) — a guide's estimate, cheap beside a Chapman
 /// column. Where the ray's closest approach to the centre lies inside (the density peaks
-/// there, not at an end), or a density is 0 at one end only (a layer's edge), the exact column.
+/// there, not at an end), or a density is 0 at one end only (a layer's edge): with `exact`,
+/// the exact column (the guide's transport); without, the step split at the closest approach
+/// (one more density) and a layer's edge taken by the mean of its ends (the collision
+/// importance, whose exact columns cost as much as the rest of it together; it only shapes a
+/// density that the weights divide out, so its error costs variance, never bias).
 fn approx_tau(
     atm: &crate::atmosphere::Atmosphere,
     ray: &Ray,
-    ta: f64,
-    tb: f64,
-    da: &[f64; MAX_CONSTITUENTS],
-    db: &[f64; MAX_CONSTITUENTS],
+    (ta, tb): (f64, f64),
+    (da, db): (&[f64; MAX_CONSTITUENTS], &[f64; MAX_CONSTITUENTS]),
     k: &[f64; MAX_CONSTITUENTS],
+    exact: bool,
 ) -> f64 {
     let perigee = -ray.origin.dot(ray.dir);
     let n = atm.constituents.len();
-    let edge = (0..n).any(|c| (da[c] > 0.0) != (db[c] > 0.0));
-    if (perigee > ta && perigee < tb) || edge {
+    let inside = perigee > ta && perigee < tb;
+    if exact && (inside || (0..n).any(|c| (da[c] > 0.0) != (db[c] > 0.0))) {
         let col = atm.columns(ray, ta, tb);
         return (0..n).map(|c| k[c] * col[c]).sum();
     }
-    let dt = tb - ta;
+    if inside {
+        let (r0, mu0) = ray.origin_radius_mu();
+        let dp = atm.densities(crate::math::ray::radius_mu(r0, mu0, perigee).0);
+        return log_mean_tau(perigee - ta, da, &dp, k, n) + log_mean_tau(tb - perigee, &dp, db, k, n);
+    }
+    log_mean_tau(tb - ta, da, db, k, n)
+}
+
+/// `Σ_c k_c ρ̄_c dt` with `ρ̄_c` the logarithmic mean of the end densities `da`, `db` (each
+/// taken as exponential in distance over the step; their plain mean where one is 0).
+#[inline]
+fn log_mean_tau(
+    dt: f64,
+    da: &[f64; MAX_CONSTITUENTS],
+    db: &[f64; MAX_CONSTITUENTS],
+    k: &[f64; MAX_CONSTITUENTS],
+    n: usize,
+) -> f64 {
     (0..n)
         .map(|c| {
             let (a, b) = (da[c], db[c]);

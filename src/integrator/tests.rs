@@ -890,6 +890,7 @@ mod thin_layers {
             planet_radius: s.world.atmosphere.planet_radius,
             top_radius: s.world.atmosphere.planet_radius + 100_000.0,
             constituents,
+            column_table: Default::default(),
         };
         atm.validate().unwrap();
         World::new(atm, s.world.ground, s.world.lights().to_vec()).unwrap()

@@ -201,6 +201,7 @@ impl Scene {
             planet_radius: r,
             top_radius,
             constituents,
+            column_table: Default::default(),
         };
         atmosphere
             .validate()
