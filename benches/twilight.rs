@@ -1,12 +1,14 @@
 //! Twilight multiple scattering: the radiance guide's precomputation (seconds; the table's
 //! memory is printed) and the cost of one path at −12° towards the zenith for each
 //! multiple-scattering estimator (`render.ms_estimator`), hero wavelengths over the visible;
-//! and one sample of each photometric figure of a twilight sweep.
+//! one sample of each photometric figure of a twilight sweep; and the star's optical depth
+//! from a point, by Chapman columns and from the atmosphere's column table (what the product
+//! sampler's piece edges take).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use dusk::guide::{GuideResolution, RadianceGuide};
 use dusk::integrator::{Integrator, MsEstimator, PathSpectra};
-use dusk::math::Ray;
+use dusk::math::{DVec3, Ray};
 use dusk::sampling::Stream;
 use dusk::scene::Scene;
 use dusk::spectral::SampledWavelengths;
@@ -90,5 +92,25 @@ fn photometry_sample(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, guide_build, path_cost, photometry_sample);
+/// The star's optical depth from 20 km up along a ray just above the horizon (the full model's
+/// five constituents, four wavelengths): exact Chapman columns against the column table.
+fn star_optical_depth(c: &mut Criterion) {
+    let scene = fig8(&[]);
+    let atm = &scene.world.atmosphere;
+    let k = atm.coefficients(&SampledWavelengths::sample_visible(0.3));
+    let x = DVec3::new(0.0, 0.0, atm.planet_radius + 20_000.0);
+    let dir = DVec3::new((1.0f64 - 0.02 * 0.02).sqrt(), 0.0, -0.02);
+    // Build the table outside the timing.
+    black_box(atm.optical_depth_to_space_estimate(x, dir, &k));
+    let mut g = c.benchmark_group("star_optical_depth");
+    g.bench_function("chapman_columns", |b| {
+        b.iter(|| black_box(atm.optical_depth_to_space(&Ray::new(black_box(x), dir), &k)))
+    });
+    g.bench_function("column_table", |b| {
+        b.iter(|| black_box(atm.optical_depth_to_space_estimate(black_box(x), dir, &k)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, guide_build, path_cost, photometry_sample, star_optical_depth);
 criterion_main!(benches);
