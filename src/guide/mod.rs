@@ -6,8 +6,10 @@
 //! star's zenith angle at `x`, and `ω`'s zenith cosine `μ` and azimuth `φ` about the star's
 //! azimuth (mirror-symmetric in `φ`). Before rendering, [`RadianceGuide::build`] fills, at each
 //! node of an `(altitude, star angle)` grid, a piecewise-constant distribution over `(μ, φ)`
-//! cells proportional to the single-scattered radiance `L₁(x, ω)` (Gauss-Legendre quadrature in
-//! opacity over the ray's lit intervals, at a few wavelengths), times the cell's solid angle.
+//! cells proportional to the single-scattered radiance `L₁(x, ω)` (stepped along the ray's lit
+//! intervals, each step halved where the light or the density changes by more than e, the
+//! star's transmittance from the atmosphere's column table; at a few wavelengths), times the
+//! cell's solid angle.
 //!
 //! At a path vertex the guide draws a direction from the bilinear blend of the four nodes
 //! around `x` (a node is chosen with its blending weight, then a cell, then a point uniform in
@@ -23,8 +25,8 @@
 //! light they need comes from the glow of the sunlit air far towards the star. With `orders > 1`
 //! the build adds `L₂, L₃, …` in the manner of Bruneton & Neyret's precomputation, on the same
 //! grid: the scattering density `J_n(x, ω) = Σ_c (σ_s,c/σ_t) Σ_cells p_c(ω·ω') L_n(x, ω') ΔΩ'`
-//! at every node (one phase matrix per constituent, shared by all nodes: the cells are laid out
-//! alike in every node's frame), then `L_{n+1}(x, ω) = ∫ T J_n dτ` along each cell's centre
+//! at every node (one phase matrix per phase function, shared by all nodes: the cells are laid
+//! out alike in every node's frame), then `L_{n+1}(x, ω) = ∫ T J_n dτ` along each cell's centre
 //! ray, in 16 steps whose lengths grow as the cube of their index, `J_n` looked up at each
 //! step's middle (bilinear in the nodes, constant in the cell) and weighted by the step's
 //! opacity, estimated from the densities at its ends. No ground reflection. It is a guide: its
@@ -67,8 +69,13 @@ impl Default for GuideResolution {
     }
 }
 
-/// Gauss-Legendre nodes in opacity per lit interval in the build's quadrature.
-const QUADRATURE_NODES: usize = 8;
+/// Steps per lit interval in the build's single scattering ([`single_scattered`]).
+const SINGLE_STEPS: usize = 12;
+/// A step of [`single_scattered`] thinner than this (hero opacity) is not halved for its
+/// density.
+const SPLIT_OPACITY: f64 = 1e-3;
+/// Most halvings of one step in [`single_scattered`].
+const SPLIT_DEPTH: u32 = 4;
 /// Bins of a segment's collision-importance table ([`RadianceGuide::segment_importance`]).
 pub const DISTANCE_BINS: usize = 16;
 /// Steps along a cell's ray in the higher orders' transport.
@@ -422,35 +429,43 @@ impl RadianceGuide {
     }
 
     /// Per constituent, the matrix `P[out·cells + in] = Σ_± p(ω_out·ω_in,±) ΔΩ_in/2` over the
-    /// two mirror halves of cell `in`, at the lanes' mean wavelength.
-    fn phase_matrices(&self, world: &World, wavelengths_nm: [f64; 4]) -> Vec<Vec<f64>> {
+    /// two mirror halves of cell `in`, at the lanes' mean wavelength; constituents with equal
+    /// matrices (the air's layers) share one, so the scattering density takes one product per
+    /// phase function rather than per constituent.
+    fn phase_matrices(&self, world: &World, wavelengths_nm: [f64; 4]) -> PhaseMatrices {
         let cells = self.res.cosines * self.res.azimuths;
         let lambda = wavelengths_nm.iter().sum::<f64>() / 4.0;
         let dirs: Vec<(DVec3, DVec3)> = (0..cells)
             .map(|c| (self.cell_direction(c, 1.0), self.cell_direction(c, -1.0)))
             .collect();
-        world
-            .atmosphere
-            .constituents
-            .iter()
-            .map(|con| {
-                let mut m = vec![0.0; cells * cells];
-                for (o, (d_out, _)) in dirs.iter().enumerate() {
-                    for (i, (plus, minus)) in dirs.iter().enumerate() {
-                        let half = 0.5 * self.cell_solid_angle(i / self.res.azimuths);
-                        let p = con.phase.eval_at(d_out.dot(*plus).clamp(-1.0, 1.0), lambda)
-                            + con.phase.eval_at(d_out.dot(*minus).clamp(-1.0, 1.0), lambda);
-                        m[o * cells + i] = p * half;
-                    }
+        let mut out = PhaseMatrices {
+            unique: Vec::new(),
+            of: Vec::new(),
+        };
+        for con in &world.atmosphere.constituents {
+            let mut m = vec![0.0; cells * cells];
+            for (o, (d_out, _)) in dirs.iter().enumerate() {
+                for (i, (plus, minus)) in dirs.iter().enumerate() {
+                    let half = 0.5 * self.cell_solid_angle(i / self.res.azimuths);
+                    let p = con.phase.eval_at(d_out.dot(*plus).clamp(-1.0, 1.0), lambda)
+                        + con.phase.eval_at(d_out.dot(*minus).clamp(-1.0, 1.0), lambda);
+                    m[o * cells + i] = p * half;
                 }
-                m
-            })
-            .collect()
+            }
+            match out.unique.iter().position(|u| *u == m) {
+                Some(u) => out.of.push(u),
+                None => {
+                    out.of.push(out.unique.len());
+                    out.unique.push(m);
+                }
+            }
+        }
+        out
     }
 
     /// The scattering density per unit opacity `Σ_c (σ_s,c/σ_t) ∫ p_c L dω'` of every cell at
     /// a node of altitude index `i`, from the node's cell radiances `l` (lanes' means).
-    fn scattering_density(&self, world: &World, ps: &Lanes, phase: &[Vec<f64>], i: usize, l: &[f64]) -> Vec<f64> {
+    fn scattering_density(&self, world: &World, ps: &Lanes, phase: &PhaseMatrices, i: usize, l: &[f64]) -> Vec<f64> {
         let atm = &world.atmosphere;
         let cells = l.len();
         let d = atm.densities(self.ground_radius + self.node_altitude(i).max(1.0));
@@ -460,8 +475,14 @@ impl RadianceGuide {
         if !(sigma_t > 0.0) {
             return out;
         }
-        for (c, m) in phase.iter().enumerate().take(n) {
-            let w = ps.k.sigma_s[c].mean() * d[c] / sigma_t;
+        let mut w = vec![0.0; phase.unique.len()];
+        for c in 0..n {
+            let x = ps.k.sigma_s[c].mean() * d[c] / sigma_t;
+            if x > 0.0 {
+                w[phase.of[c]] += x;
+            }
+        }
+        for (m, &w) in phase.unique.iter().zip(&w) {
             if !(w > 0.0) {
                 continue;
             }
@@ -797,17 +818,24 @@ fn log_mean_tau(
     k: &[f64; MAX_CONSTITUENTS],
     n: usize,
 ) -> f64 {
-    (0..n)
-        .map(|c| {
-            let (a, b) = (da[c], db[c]);
-            let mean = if a > 0.0 && b > 0.0 && (a - b).abs() > 1e-9 * a {
-                (a - b) / (a / b).ln()
-            } else {
-                0.5 * (a + b)
-            };
-            k[c] * mean * dt
-        })
-        .sum()
+    let mean = log_mean_densities(da, db, n);
+    (0..n).map(|c| k[c] * mean[c] * dt).sum()
+}
+
+/// The logarithmic means of the end densities `da`, `db` of a step (their plain mean where one
+/// is 0), per constituent.
+#[inline]
+fn log_mean_densities(da: &[f64; MAX_CONSTITUENTS], db: &[f64; MAX_CONSTITUENTS], n: usize) -> [f64; MAX_CONSTITUENTS] {
+    std::array::from_fn(|c| {
+        let (a, b) = (da[c], db[c]);
+        if c >= n {
+            0.0
+        } else if a > 0.0 && b > 0.0 && (a - b).abs() > 1e-9 * a {
+            (a - b) / (a / b).ln()
+        } else {
+            0.5 * (a + b)
+        }
+    })
 }
 
 /// A piecewise-linear density in distance along one segment, from the guide's estimate of
@@ -953,6 +981,13 @@ fn invert_cdf(cdf: &[f64], u: f64) -> (usize, f64) {
     (i, rest.clamp(0.0, 1.0 - f64::EPSILON))
 }
 
+/// The build's phase matrices ([`RadianceGuide::phase_matrices`]): the distinct ones, and
+/// which of them each constituent has.
+struct PhaseMatrices {
+    unique: Vec<Vec<f64>>,
+    of: Vec<usize>,
+}
+
 /// The wavelengths a guide is built at and the constituents' coefficients there.
 #[derive(Clone, Copy, Debug)]
 pub struct Lanes {
@@ -960,71 +995,148 @@ pub struct Lanes {
     pub k: Coefficients,
 }
 
-/// The Gauss-Legendre rule of the build's quadrature, on `[−1, 1]`.
-fn gauss_legendre_nodes() -> &'static (Vec<f64>, Vec<f64>) {
-    static RULE: std::sync::OnceLock<(Vec<f64>, Vec<f64>)> = std::sync::OnceLock::new();
-    RULE.get_or_init(|| crate::math::quadrature::gauss_legendre(QUADRATURE_NODES))
-}
-
 /// Single-scattered radiance per unit irradiance along `-ray.dir` at the ray origin, summed
-/// over the lanes of `ps`, from a light at the centre direction `axis` (a point star): the
-/// Gauss-Legendre rule in the hero's opacity over each lit interval.
+/// over the lanes of `ps`, from a light at the centre direction `axis` (a point star). Each
+/// lit interval is cut into [`SINGLE_STEPS`] steps spaced cubically from its start (and split
+/// at the ray's closest approach to the centre, where the density peaks). On a step the
+/// optical depth is the log-mean of the end densities ([`log_mean_tau`]), and the light per
+/// unit opacity `g = Σ_c σ_s,c p_c / σ_t · T★` (`T★` from the atmosphere's column table) is
+/// exponential in the step's opacity between its ends: `∫ g e^{−τ} dτ` is then exact. No
+/// Chapman column at any step: a guide's errors cost variance, never bias.
 pub fn single_scattered(world: &World, ps: &Lanes, ray: &Ray, axis: DVec3) -> f64 {
     let atm = &world.atmosphere;
     let Some(iv) = world.interval(ray) else {
         return 0.0;
     };
     let lit = lit_intervals(ray, iv.t0, iv.t1, axis, world.ground.exact_shadow_radius());
-    let weights: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|c| ps.k.sigma_t[c][0]);
     let mu_scatter = axis.dot(ray.dir).clamp(-1.0, 1.0);
-    let phase: [SampledSpectrum; MAX_CONSTITUENTS] = std::array::from_fn(|c| {
-        atm.constituents
-            .get(c)
-            .map_or(SampledSpectrum::zero(), |con| con.phase.eval(mu_scatter, &ps.wl))
+    let n = ps.k.count;
+    // Per constituent and lane, σ_s,c p_c per unit density.
+    let scatter: [SampledSpectrum; MAX_CONSTITUENTS] = std::array::from_fn(|c| {
+        atm.constituents.get(c).map_or(SampledSpectrum::zero(), |con| {
+            ps.k.sigma_s[c] * con.phase.eval(mu_scatter, &ps.wl)
+        })
     });
+    let lane_k: [[f64; MAX_CONSTITUENTS]; 4] =
+        std::array::from_fn(|l| std::array::from_fn(|c| if c < n { ps.k.sigma_t[c][l] } else { 0.0 }));
     let (r0, mu0) = ray.origin_radius_mu();
-    let mut total = 0.0;
-    for &(a, b) in &lit.intervals[..lit.count] {
-        let tau_a = atm.optical_depth(ray, iv.t0, a, &ps.k);
-        let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, a);
-        let full = atm.columns_r_mu(ra, mua, b - a);
-        let tau_h: f64 = (0..ps.k.count).map(|c| weights[c] * full[c]).sum();
-        if !(tau_h > 0.0) {
-            continue;
-        }
-        let opacity = -(-tau_h).exp_m1();
-        let (gx, gw) = gauss_legendre_nodes();
-        for q in 0..QUADRATURE_NODES {
-            let o = opacity * 0.5 * (gx[q] + 1.0);
-            let target = -(-o).ln_1p();
-            let Some((s, col)) = atm.invert_in_segment(ra, mua, b - a, &full, target, &weights) else {
-                continue;
-            };
-            let y = ray.at(a + s);
-            let d = atm.densities(y.length());
-            let (_, sigma_t) = crate::atmosphere::Atmosphere::sigma_from_densities(&d, &ps.k);
-            if !(sigma_t[0] > 0.0) {
-                continue;
-            }
-            let to_star = Ray::new(y, axis);
-            if world.ground.occluded(&to_star) {
-                continue;
-            }
-            let tau_star = atm.optical_depth_to_space(&to_star, &ps.k);
-            let tau_cam = tau_a + crate::atmosphere::Atmosphere::tau_from_columns(&col, &ps.k);
-            let mut scatter = SampledSpectrum::zero();
-            for c in 0..ps.k.count {
+    let sigma_hero = |d: &[f64; MAX_CONSTITUENTS]| (0..n).map(|c| lane_k[0][c] * d[c]).sum::<f64>();
+    // Densities, the light per unit opacity (per lane) and the hero's extinction at distance t.
+    let at = |t: f64| {
+        let d = atm.densities(crate::math::ray::radius_mu(r0, mu0, t).0);
+        let y = ray.at(t);
+        let mut g = SampledSpectrum::zero();
+        if !world.ground.occluded(&Ray::new(y, axis)) {
+            let (mut sigma_t, mut sc) = (SampledSpectrum::zero(), SampledSpectrum::zero());
+            for c in 0..n {
                 if d[c] > 0.0 {
-                    scatter += ps.k.sigma_s[c] * phase[c] * d[c];
+                    sigma_t += ps.k.sigma_t[c] * d[c];
+                    sc += scatter[c] * d[c];
                 }
             }
-            // dO = σ_t,hero T_hero(a, t) dt.
-            let jac = sigma_t[0] * (-(target)).exp();
-            let v = scatter * (tau_cam + tau_star).exp_neg();
-            total += v.0.iter().sum::<f64>() * opacity * 0.5 * gw[q] / jac;
+            let star = atm.optical_depth_to_space_estimate(y, axis, &ps.k).exp_neg();
+            g = SampledSpectrum::from_fn(|l| {
+                if sigma_t[l] > 0.0 {
+                    sc[l] / sigma_t[l] * star[l]
+                } else {
+                    0.0
+                }
+            });
         }
+        (d, g, sigma_hero(&d))
+    };
+    let perigee = -ray.origin.dot(ray.dir);
+    let mut total = 0.0;
+    let mut tau = SampledSpectrum::zero();
+    let mut pos = iv.t0;
+    for &(a, b) in &lit.intervals[..lit.count] {
+        if a > pos {
+            tau += atm.optical_depth(ray, pos, a, &ps.k);
+        }
+        let parts: [(f64, f64, usize); 2] = if perigee > a && perigee < b {
+            [
+                (a, perigee, SINGLE_STEPS / 2),
+                (perigee, b, SINGLE_STEPS - SINGLE_STEPS / 2),
+            ]
+        } else {
+            [(a, b, SINGLE_STEPS), (b, b, 0)]
+        };
+        for (pa, pb, steps) in parts {
+            let (mut ta, mut ea) = (pa, at(pa));
+            for step in 1..=steps {
+                let f = step as f64 / steps as f64;
+                let tb = pa + (pb - pa) * f * f * f;
+                // Left to right, halving a step while its ends differ too much.
+                let mut pending: [(f64, Probe, u32); SPLIT_DEPTH as usize + 1] =
+                    [(tb, at(tb), 0); SPLIT_DEPTH as usize + 1];
+                let mut top = 1;
+                while top > 0 {
+                    let (tc, ec, depth) = pending[top - 1];
+                    let mean = log_mean_densities(&ea.0, &ec.0, n);
+                    let dtau =
+                        SampledSpectrum::from_fn(|l| (0..n).map(|c| lane_k[l][c] * mean[c]).sum::<f64>() * (tc - ta));
+                    if depth < SPLIT_DEPTH && needs_split(&ea, &ec, dtau[0]) {
+                        let tm = 0.5 * (ta + tc);
+                        pending[top - 1].2 = depth + 1;
+                        pending[top] = (tm, at(tm), depth + 1);
+                        top += 1;
+                        continue;
+                    }
+                    top -= 1;
+                    for l in 0..4 {
+                        total += (-tau[l]).exp() * exponential_step(dtau[l], ea.1[l], ec.1[l]);
+                    }
+                    tau += dtau;
+                    (ta, ea) = (tc, ec);
+                }
+                if tau.0.iter().all(|&t| t > 50.0) {
+                    return total;
+                }
+            }
+        }
+        pos = b;
     }
     total
+}
+
+/// Densities, light per unit opacity and hero extinction at a point of [`single_scattered`].
+type Probe = ([f64; MAX_CONSTITUENTS], SampledSpectrum, f64);
+
+/// Whether a step of [`single_scattered`] (hero opacity `hero_tau`) is halved: the hero's
+/// light per unit opacity changes by more than a factor e between its ends (or is 0 at one end
+/// only: the terminator), or its extinction does and the step is not thinner than
+/// [`SPLIT_OPACITY`] (the thin air up to the top at 2000 km would take hundreds of halvings for
+/// nothing).
+fn needs_split(a: &Probe, b: &Probe, hero_tau: f64) -> bool {
+    let differ = |x: f64, y: f64| {
+        if x > 0.0 && y > 0.0 {
+            (x / y).ln().abs() > 1.0
+        } else {
+            (x > 0.0) != (y > 0.0)
+        }
+    };
+    differ(a.1[0], b.1[0]) || (differ(a.2, b.2) && hero_tau > SPLIT_OPACITY)
+}
+
+/// `∫₀^Δ g(s) e^{−s} ds` with `g` exponential in `s` from `g0` to `g1` (linear where either is
+/// 0).
+#[inline]
+fn exponential_step(delta: f64, g0: f64, g1: f64) -> f64 {
+    if !(delta > 0.0) || !(g0 > 0.0 || g1 > 0.0) {
+        return 0.0;
+    }
+    if g0 > 0.0 && g1 > 0.0 {
+        // ∫ e^{ℓ₀ − c s} ds = e^{ℓ₀} Δ (1 − e^{−cΔ})/(cΔ), c = 1 − (ℓ₁ − ℓ₀)/Δ.
+        let x = delta - (g1 / g0).ln();
+        let rel = if x.abs() < 1e-9 {
+            1.0 - 0.5 * x
+        } else {
+            -(-x).exp_m1() / x
+        };
+        g0 * delta * rel
+    } else {
+        0.5 * (g0 + g1) * -(-delta).exp_m1()
+    }
 }
 
 #[cfg(test)]

@@ -73,13 +73,13 @@ fn guide_sampler_passes_chi_square() {
     }
 }
 
-/// The build's quadrature (8-point Gauss-Legendre in opacity per lit interval, point star)
-/// against the deterministic single-scattering reference on lines of sight at −6°, lit and
-/// partly shadowed: within 30 % (measured −26 % … −4 %; the transmittance towards the star
-/// rises steeply inside a lit interval near the terminator, which eight nodes resolve only
-/// coarsely — 16 nodes give −4 … +13 % at twice the build time). A guide only shapes the
-/// sampling, so its error costs variance, not bias; a wrong formula (phase, transmittance,
-/// shadow) would be off by far more.
+/// The build's single scattering (steps halved where the light or the density changes by more
+/// than e, point star, `T★` from the column table) against the deterministic single-scattering
+/// reference on lines of sight at −6°, lit and partly shadowed: within 10 % (measured −7.5 % …
+/// +6.2 %; without the halving, 24 plain steps were off by up to +61 % on the line 5° up, where
+/// the transmittance towards the star climbs twenty-fold inside one step near the terminator).
+/// A guide only shapes the sampling, so its error costs variance, not bias; a wrong formula
+/// (phase, transmittance, shadow) would be off by far more.
 #[test]
 fn guide_quadrature_matches_the_reference() {
     let scene = fig8(-6.0);
@@ -109,7 +109,7 @@ fn guide_quadrature_matches_the_reference() {
             100.0 * (got / want - 1.0)
         );
         assert!(
-            (got - want).abs() <= 0.3 * want,
+            (got - want).abs() <= 0.1 * want,
             "line ({h} m, {el}°, {az}°): guide {got:e}, reference {want:e}"
         );
         checked += 1;
