@@ -1,0 +1,100 @@
+//! Per-path statistics of the multiple-scattering estimators on one line of sight, as an image
+//! samples it: hero wavelengths over the visible (not one wavelength, as `dusk probe` does), each
+//! path's estimate weighted by the CIE ȳ at its wavelengths, split into single and multiple
+//! scattering. It prints, per estimator, the mean, the relative standard deviation per path of
+//! the total and of each part, the cost per path and the efficiency 1/(relative variance × time
+//! per path). The tool behind the README's spectral band analysis.
+//!
+//! ```text
+//! cargo run --release --example line_variance -- SCENE PATHS ELEVATION AZIMUTH [ESTIMATORS] [--set KEY=VALUE]...
+//! cargo run --release --example line_variance -- scenes/fig8.toml 40000 7 0 baseline,guided
+//! ```
+//!
+//! Elevation and azimuth in degrees (azimuth from the star's). One thread; the guide is built
+//! before the clock starts.
+
+use dusk::integrator::PathSpectra;
+use dusk::math::Ray;
+use dusk::sampling::Stream;
+use dusk::scene::Scene;
+use dusk::spectral::{SampledSpectrum, SampledWavelengths};
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let usage = "usage: line_variance SCENE PATHS ELEVATION AZIMUTH [ESTIMATORS] [--set KEY=VALUE]...";
+    let positional: Vec<&String> = args.iter().take_while(|a| *a != "--set").collect();
+    if positional.len() < 4 {
+        eprintln!("{usage}");
+        std::process::exit(2);
+    }
+    let number = |i: usize, what: &str| -> f64 {
+        positional[i].parse().unwrap_or_else(|_| {
+            eprintln!("{what} must be a number, got {:?}\n{usage}", positional[i]);
+            std::process::exit(2)
+        })
+    };
+    let paths = number(1, "PATHS") as u64;
+    let (elevation, azimuth) = (number(2, "ELEVATION"), number(3, "AZIMUTH"));
+    let estimators = positional.get(4).map_or("baseline,guided", |s| s.as_str());
+    let overrides: Vec<String> = args
+        .iter()
+        .skip_while(|a| *a != "--set")
+        .filter(|a| *a != "--set")
+        .cloned()
+        .collect();
+    if paths < 2 {
+        eprintln!("PATHS must be at least 2");
+        std::process::exit(2);
+    }
+    for est in estimators.split(',') {
+        let mut o = overrides.clone();
+        o.push(format!("render.ms_estimator={est}"));
+        let scene = Scene::load(Some(std::path::Path::new(positional[0].as_str())), &o).unwrap_or_else(|e| {
+            eprintln!("{e}");
+            std::process::exit(2)
+        });
+        scene.prepare();
+        let ray = Ray::new(scene.camera_position(), scene.view_direction(elevation, azimuth));
+        // Sums of x and x² for the total, the single and the multiple scattering.
+        let mut sums = [[0.0f64; 2]; 3];
+        let start = Instant::now();
+        for i in 0..paths {
+            let mut st = Stream::new(i, 1, 1);
+            let wl = SampledWavelengths::sample_visible(st.uniform());
+            let ps = PathSpectra::new(&scene.world, wl);
+            let r = scene.integrator.radiance(&scene.world, &ray, &ps, &mut st);
+            let y = |x: SampledSpectrum| {
+                (0..4)
+                    .map(|l| x[l] * dusk::spectral::table::cie_xyz(wl.lambda[l])[1] / wl.pdf[l])
+                    .sum::<f64>()
+                    / 4.0
+            };
+            for (s, v) in sums
+                .iter_mut()
+                .zip([y(r.total), y(r.layers.single), y(r.layers.multiple)])
+            {
+                s[0] += v;
+                s[1] += v * v;
+            }
+        }
+        let per_path = start.elapsed().as_secs_f64() / paths as f64;
+        let n = paths as f64;
+        let rel = |s: [f64; 2]| {
+            let mean = s[0] / n;
+            ((s[1] / n - mean * mean).max(0.0) * n / (n - 1.0)).sqrt() / mean
+        };
+        let total = rel(sums[0]);
+        println!(
+            "{est}: mean {:.4e}, relative std per path {total:.3} (single {:.3e}: {:.3}, multiple {:.3e}: {:.3}), \
+             {:.1} µs a path, efficiency {:.3e}",
+            sums[0][0] / n,
+            sums[1][0] / n,
+            rel(sums[1]),
+            sums[2][0] / n,
+            rel(sums[2]),
+            1e6 * per_path,
+            1.0 / (total * total * per_path)
+        );
+    }
+}
