@@ -74,7 +74,7 @@ const SINGLE_STEPS: usize = 12;
 /// A step of [`single_scattered`] thinner than this (hero opacity) is not halved for its
 /// density.
 const SPLIT_OPACITY: f64 = 1e-3;
-/// Most halvings of one step in [`single_scattered`].
+/// How deep the halving of one step of [`single_scattered`] may go (up to 2⁴ pieces).
 const SPLIT_DEPTH: u32 = 4;
 /// Bins of a segment's collision-importance table ([`RadianceGuide::segment_importance`]).
 pub const DISTANCE_BINS: usize = 16;
@@ -997,12 +997,14 @@ pub struct Lanes {
 
 /// Single-scattered radiance per unit irradiance along `-ray.dir` at the ray origin, summed
 /// over the lanes of `ps`, from a light at the centre direction `axis` (a point star). Each
-/// lit interval is cut into [`SINGLE_STEPS`] steps spaced cubically from its start (and split
-/// at the ray's closest approach to the centre, where the density peaks). On a step the
-/// optical depth is the log-mean of the end densities ([`log_mean_tau`]), and the light per
-/// unit opacity `g = Σ_c σ_s,c p_c / σ_t · T★` (`T★` from the atmosphere's column table) is
-/// exponential in the step's opacity between its ends: `∫ g e^{−τ} dτ` is then exact. No
-/// Chapman column at any step: a guide's errors cost variance, never bias.
+/// lit interval is cut into [`SINGLE_STEPS`] steps spaced cubically from its start (half of
+/// them on each side of the ray's closest approach to the centre where it lies inside, the
+/// density peaking there), each halved as [`needs_split`] says. On a step the optical depth is
+/// the log-mean of the end densities ([`log_mean_densities`]), and the light per unit opacity
+/// `g = Σ_c σ_s,c p_c / σ_t · T★` (`T★` from the atmosphere's column table) is taken as
+/// exponential in the step's opacity between its ends (linear where one end is dark), whose
+/// `∫ g e^{−τ} dτ` [`exponential_step`] gives exactly. No Chapman column at any step: a guide's
+/// errors cost variance, never bias.
 pub fn single_scattered(world: &World, ps: &Lanes, ray: &Ray, axis: DVec3) -> f64 {
     let atm = &world.atmosphere;
     let Some(iv) = world.interval(ray) else {
@@ -1061,8 +1063,9 @@ pub fn single_scattered(world: &World, ps: &Lanes, ray: &Ray, axis: DVec3) -> f6
         } else {
             [(a, b, SINGLE_STEPS), (b, b, 0)]
         };
+        // The walk's position and probe, carried from one part into the next.
+        let (mut ta, mut ea) = (a, at(a));
         for (pa, pb, steps) in parts {
-            let (mut ta, mut ea) = (pa, at(pa));
             for step in 1..=steps {
                 let f = step as f64 / steps as f64;
                 let tb = pa + (pb - pa) * f * f * f;
@@ -1102,11 +1105,11 @@ pub fn single_scattered(world: &World, ps: &Lanes, ray: &Ray, axis: DVec3) -> f6
 /// Densities, light per unit opacity and hero extinction at a point of [`single_scattered`].
 type Probe = ([f64; MAX_CONSTITUENTS], SampledSpectrum, f64);
 
-/// Whether a step of [`single_scattered`] (hero opacity `hero_tau`) is halved: the hero's
-/// light per unit opacity changes by more than a factor e between its ends (or is 0 at one end
+/// Whether a step of [`single_scattered`] (hero opacity `hero_tau`) is halved: a lane's light
+/// per unit opacity changes by more than a factor e between its ends (or is 0 at one end
 /// only: the terminator), or its extinction does and the step is not thinner than
-/// [`SPLIT_OPACITY`] (the thin air up to the top at 2000 km would take hundreds of halvings for
-/// nothing).
+/// [`SPLIT_OPACITY`] (the thin air up to the top at 2000 km would use every halving of every
+/// step there for nothing).
 fn needs_split(a: &Probe, b: &Probe, hero_tau: f64) -> bool {
     let differ = |x: f64, y: f64| {
         if x > 0.0 && y > 0.0 {
@@ -1115,28 +1118,37 @@ fn needs_split(a: &Probe, b: &Probe, hero_tau: f64) -> bool {
             (x > 0.0) != (y > 0.0)
         }
     };
-    differ(a.1[0], b.1[0]) || (differ(a.2, b.2) && hero_tau > SPLIT_OPACITY)
+    (0..4).any(|l| differ(a.1[l], b.1[l])) || (differ(a.2, b.2) && hero_tau > SPLIT_OPACITY)
 }
 
 /// `∫₀^Δ g(s) e^{−s} ds` with `g` exponential in `s` from `g0` to `g1` (linear where either is
-/// 0).
+/// 0), exactly. In the exponential case it is `Δ (g0 − g1 e^{−Δ}) / x` with
+/// `x = Δ − ln(g1/g0)`, which neither overflows nor divides `inf` by `inf` however far apart
+/// `g0` and `g1` are (a subnormal `T★` at one end of a step, a bright one at the other).
 #[inline]
 fn exponential_step(delta: f64, g0: f64, g1: f64) -> f64 {
     if !(delta > 0.0) || !(g0 > 0.0 || g1 > 0.0) {
         return 0.0;
     }
-    if g0 > 0.0 && g1 > 0.0 {
-        // ∫ e^{ℓ₀ − c s} ds = e^{ℓ₀} Δ (1 − e^{−cΔ})/(cΔ), c = 1 − (ℓ₁ − ℓ₀)/Δ.
-        let x = delta - (g1 / g0).ln();
-        let rel = if x.abs() < 1e-9 {
-            1.0 - 0.5 * x
+    let v = if g0 > 0.0 && g1 > 0.0 {
+        let x = delta - (g1.ln() - g0.ln());
+        if x.abs() < 1e-6 {
+            // (1 − e^{−x})/x to second order.
+            g0 * delta * (1.0 - x * (0.5 - x / 6.0))
         } else {
-            -(-x).exp_m1() / x
-        };
-        g0 * delta * rel
+            delta * (g0 - g1 * (-delta).exp()) / x
+        }
     } else {
-        0.5 * (g0 + g1) * -(-delta).exp_m1()
-    }
+        // g0 (1 − e^{−Δ}) + (g1 − g0) (1 − e^{−Δ}(1 + Δ))/Δ.
+        let q = if delta < 1e-4 {
+            delta * (0.5 - delta / 3.0)
+        } else {
+            (-(-delta).exp_m1() - delta * (-delta).exp()) / delta
+        };
+        g0 * -(-delta).exp_m1() + (g1 - g0) * q
+    };
+    debug_assert!(v.is_finite() && v >= 0.0, "guide step {v} from ({delta}, {g0}, {g1})");
+    v.max(0.0)
 }
 
 #[cfg(test)]

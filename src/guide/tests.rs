@@ -73,48 +73,69 @@ fn guide_sampler_passes_chi_square() {
     }
 }
 
-/// The build's single scattering (steps halved where the light or the density changes by more
-/// than e, point star, `T★` from the column table) against the deterministic single-scattering
-/// reference on lines of sight at −6°, lit and partly shadowed: within 10 % (measured −7.5 % …
-/// +6.2 %; without the halving, 24 plain steps were off by up to +61 % on the line 5° up, where
-/// the transmittance towards the star climbs twenty-fold inside one step near the terminator).
+/// The build's single scattering (steps halved where a lane's light or the density changes by
+/// more than e, point star, `T★` from the column table) against the deterministic
+/// single-scattering reference on lines of sight at −6°, lit and partly shadowed, one of them
+/// ending on the ground: within 10 % with four lanes at 550 nm (measured −7.5 % … +6.2 %) and
+/// at 440/520/600/680 nm (−1.2 % … +1.7 %; halving on the first lane's light alone left
+/// +9.4 %). Without the halving, 24 plain steps were off by up to +61 % on the line 5° up, where
+/// the transmittance towards the star climbs twenty-fold inside one step near the terminator.
 /// A guide only shapes the sampling, so its error costs variance, not bias; a wrong formula
-/// (phase, transmittance, shadow) would be off by far more.
+/// (phase, transmittance, shadow, a lane mixed up with another) would be off by far more.
 #[test]
 fn guide_quadrature_matches_the_reference() {
     let scene = fig8(-6.0);
     let world = &scene.world;
     let light = world.lights()[0];
-    let ps = lanes_550(world);
     let s = light.direction();
+    // One wavelength in all four lanes, and four different ones (a lane mixed up with the
+    // hero would be off by the spectrum's slope).
+    let spread = [440.0, 520.0, 600.0, 680.0];
+    let spread_lanes = {
+        let wl = SampledWavelengths {
+            lambda: spread,
+            pdf: [1.0; 4],
+        };
+        Lanes {
+            wl,
+            k: world.atmosphere.coefficients(&wl),
+        }
+    };
     let mut checked = 0;
-    for &(h, el, az) in &[
-        (1.0, 90.0, 0.0),
-        (1.0, 5.0, 0.0),
-        (1.0, 2.0, 30.0),
-        (1.0, 20.0, 180.0),
-        (10_000.0, 0.0, 0.0),
-        (30_000.0, -3.0, 20.0),
-    ] {
-        let x = point(world, h, 0.0);
-        let frame = local_frame(x.normalize(), s);
-        let (e, a) = (f64::to_radians(el), f64::to_radians(az));
-        let dir = frame.to_world(DVec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin()));
-        let ray = Ray::new(x, dir);
-        let got = single_scattered(world, &ps, &ray, s) / 4.0;
-        let want = reference_single_spectrum(world, &light, &ray, &[550.0], DiskRule::Point)[0];
-        assert!(want > 0.0, "line ({h} m, {el}°, {az}°) is dark");
-        println!(
-            "line ({h} m, {el}°, {az}°): guide {got:e}, reference {want:e}, {:+.2} %",
-            100.0 * (got / want - 1.0)
-        );
-        assert!(
-            (got - want).abs() <= 0.1 * want,
-            "line ({h} m, {el}°, {az}°): guide {got:e}, reference {want:e}"
-        );
-        checked += 1;
+    for (ps, lambdas) in [(lanes_550(world), vec![550.0; 4]), (spread_lanes, spread.to_vec())] {
+        // (altitude, distance towards the star's azimuth, elevation, azimuth): the last line
+        // starts lit 300 km towards the star, crosses the shadow's edge and ends on the ground.
+        for &(h, dist, el, az) in &[
+            (1.0, 0.0, 90.0, 0.0),
+            (1.0, 0.0, 5.0, 0.0),
+            (1.0, 0.0, 2.0, 30.0),
+            (1.0, 0.0, 20.0, 180.0),
+            (10_000.0, 0.0, 0.0, 0.0),
+            (30_000.0, 0.0, -3.0, 20.0),
+            (30_000.0, 300e3, -20.0, 0.0),
+        ] {
+            let x = point(world, h, dist / 6.371e6);
+            let frame = local_frame(x.normalize(), s);
+            let (e, a) = (f64::to_radians(el), f64::to_radians(az));
+            let dir = frame.to_world(DVec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin()));
+            let ray = Ray::new(x, dir);
+            let got = single_scattered(world, &ps, &ray, s);
+            let want: f64 = reference_single_spectrum(world, &light, &ray, &lambdas, DiskRule::Point)
+                .iter()
+                .sum();
+            assert!(want > 0.0, "line ({h} m, {dist} m, {el}°, {az}°) is dark");
+            println!(
+                "line ({h} m, {dist} m, {el}°, {az}°) at {lambdas:?} nm: guide {got:e}, reference {want:e}, {:+.2} %",
+                100.0 * (got / want - 1.0)
+            );
+            assert!(
+                (got - want).abs() <= 0.1 * want,
+                "line ({h} m, {dist} m, {el}°, {az}°) at {lambdas:?} nm: guide {got:e}, reference {want:e}"
+            );
+            checked += 1;
+        }
     }
-    assert_eq!(checked, 6);
+    assert_eq!(checked, 14);
 }
 
 /// The table follows the light: at −12° from 3 km, the direction the guide draws most
