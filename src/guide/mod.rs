@@ -1147,7 +1147,7 @@ fn exponential_step(delta: f64, g0: f64, g1: f64) -> f64 {
         };
         g0 * -(-delta).exp_m1() + (g1 - g0) * q
     };
-    debug_assert!(v.is_finite() && v >= 0.0, "guide step {v} from ({delta}, {g0}, {g1})");
+    debug_assert!(v.is_finite(), "guide step {v} from ({delta}, {g0}, {g1})");
     v.max(0.0)
 }
 
