@@ -250,3 +250,46 @@ fn transport_integrates_the_opacity() {
         100.0 * worst
     );
 }
+
+/// `exponential_step` against a fine midpoint rule of `∫₀^Δ g(s) e^{−s} ds`, `g` exponential
+/// between the ends (linear where one is 0), from thin to thick steps and from flat to steep
+/// ones; and finite where the ends are 300 orders of magnitude apart (a subnormal `T★` at one
+/// end), where the logarithm of their ratio overflows.
+#[test]
+fn exponential_step_matches_quadrature() {
+    let quad = |delta: f64, g0: f64, g1: f64| {
+        let n = 200_000;
+        let h = delta / n as f64;
+        (0..n)
+            .map(|i| {
+                let s = (i as f64 + 0.5) * h;
+                let g = if g0 > 0.0 && g1 > 0.0 {
+                    g0 * (g1 / g0).powf(s / delta)
+                } else {
+                    g0 + (g1 - g0) * s / delta
+                };
+                g * (-s).exp() * h
+            })
+            .sum::<f64>()
+    };
+    for &delta in &[1e-7, 1e-3, 0.3, 2.0, 20.0] {
+        for &(g0, g1) in &[(1.0, 1.0), (1.0, 3.0), (3.0, 1.0), (1e-6, 1.0), (0.0, 1.0), (1.0, 0.0)] {
+            let got = exponential_step(delta, g0, g1);
+            let want = quad(delta, g0, g1);
+            assert!(
+                (got - want).abs() <= 1e-6 * want,
+                "Δ = {delta}, g = ({g0}, {g1}): {got:e} against {want:e}"
+            );
+        }
+    }
+    // With g0 = 1e-310 the exponent x = Δ − ln(g1/g0) is about −710 and the step is
+    // Δ (g0 − g1 e^{−Δ})/x ≈ g1 e^{−Δ} Δ/|x| (a midpoint rule cannot follow 309 decades).
+    let v = exponential_step(1.0, 1e-310, 0.1);
+    let want = 0.1 * (-1.0f64).exp() / ((0.1f64).ln() - 1e-310f64.ln() - 1.0);
+    assert!(
+        v.is_finite() && (v - want).abs() <= 1e-9 * want,
+        "{v:e} against {want:e}"
+    );
+    assert_eq!(exponential_step(0.0, 1.0, 2.0), 0.0);
+    assert_eq!(exponential_step(1.0, 0.0, 0.0), 0.0);
+}
