@@ -38,6 +38,7 @@
 
 use crate::atmosphere::{Coefficients, MAX_CONSTITUENTS};
 use crate::distance::shadow::lit_intervals;
+use crate::math::float::opacity;
 use crate::math::frame::Frame;
 use crate::math::{DVec3, Ray};
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
@@ -429,9 +430,9 @@ impl RadianceGuide {
     }
 
     /// Per constituent, the matrix `P[out·cells + in] = Σ_± p(ω_out·ω_in,±) ΔΩ_in/2` over the
-    /// two mirror halves of cell `in`, at the lanes' mean wavelength; constituents with equal
-    /// matrices (the air's layers) share one, so the scattering density takes one product per
-    /// phase function rather than per constituent.
+    /// two mirror halves of cell `in`, at the lanes' mean wavelength; constituents with the
+    /// same phase function (the air's layers) share one, so the scattering density takes one
+    /// product per phase function rather than per constituent.
     fn phase_matrices(&self, world: &World, wavelengths_nm: [f64; 4]) -> PhaseMatrices {
         let cells = self.res.cosines * self.res.azimuths;
         let lambda = wavelengths_nm.iter().sum::<f64>() / 4.0;
@@ -442,7 +443,12 @@ impl RadianceGuide {
             unique: Vec::new(),
             of: Vec::new(),
         };
+        let mut seen: Vec<crate::phase::PhaseFunction> = Vec::new();
         for con in &world.atmosphere.constituents {
+            if let Some(u) = seen.iter().position(|p| *p == con.phase) {
+                out.of.push(u);
+                continue;
+            }
             let mut m = vec![0.0; cells * cells];
             for (o, (d_out, _)) in dirs.iter().enumerate() {
                 for (i, (plus, minus)) in dirs.iter().enumerate() {
@@ -452,13 +458,9 @@ impl RadianceGuide {
                     m[o * cells + i] = p * half;
                 }
             }
-            match out.unique.iter().position(|u| *u == m) {
-                Some(u) => out.of.push(u),
-                None => {
-                    out.of.push(out.unique.len());
-                    out.unique.push(m);
-                }
-            }
+            out.of.push(out.unique.len());
+            out.unique.push(m);
+            seen.push(con.phase);
         }
         out
     }
@@ -1076,9 +1078,8 @@ pub fn single_scattered(world: &World, ps: &Lanes, ray: &Ray, axis: DVec3) -> f6
                 while top > 0 {
                     let (tc, ec, depth) = pending[top - 1];
                     let mean = log_mean_densities(&ea.0, &ec.0, n);
-                    let dtau =
-                        SampledSpectrum::from_fn(|l| (0..n).map(|c| lane_k[l][c] * mean[c]).sum::<f64>() * (tc - ta));
-                    if depth < SPLIT_DEPTH && needs_split(&ea, &ec, dtau[0]) {
+                    let lane_tau = |l: usize| (0..n).map(|c| lane_k[l][c] * mean[c]).sum::<f64>() * (tc - ta);
+                    if depth < SPLIT_DEPTH && needs_split(&ea, &ec, lane_tau(0)) {
                         let tm = 0.5 * (ta + tc);
                         pending[top - 1].2 = depth + 1;
                         pending[top] = (tm, at(tm), depth + 1);
@@ -1086,6 +1087,7 @@ pub fn single_scattered(world: &World, ps: &Lanes, ray: &Ray, axis: DVec3) -> f6
                         continue;
                     }
                     top -= 1;
+                    let dtau = SampledSpectrum::from_fn(lane_tau);
                     for l in 0..4 {
                         total += (-tau[l]).exp() * exponential_step(dtau[l], ea.1[l], ec.1[l]);
                     }
@@ -1143,9 +1145,9 @@ fn exponential_step(delta: f64, g0: f64, g1: f64) -> f64 {
         let q = if delta < 1e-4 {
             delta * (0.5 - delta / 3.0)
         } else {
-            (-(-delta).exp_m1() - delta * (-delta).exp()) / delta
+            (opacity(delta) - delta * (-delta).exp()) / delta
         };
-        g0 * -(-delta).exp_m1() + (g1 - g0) * q
+        g0 * opacity(delta) + (g1 - g0) * q
     };
     debug_assert!(v.is_finite(), "guide step {v} from ({delta}, {g0}, {g1})");
     v.max(0.0)
