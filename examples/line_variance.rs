@@ -16,6 +16,7 @@
 use dusk::integrator::PathSpectra;
 use dusk::math::Ray;
 use dusk::sampling::Stream;
+use dusk::sampling::estimate::sum_samples;
 use dusk::scene::Scene;
 use dusk::spectral::{SampledSpectrum, SampledWavelengths};
 use std::time::Instant;
@@ -47,6 +48,11 @@ fn main() {
         eprintln!("PATHS must be at least 2");
         std::process::exit(2);
     }
+    // One thread, so that the time per path is one core's.
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build_global()
+        .expect("the first and only thread pool");
     for est in estimators.split(',') {
         let mut o = overrides.clone();
         o.push(format!("render.ms_estimator={est}"));
@@ -56,10 +62,9 @@ fn main() {
         });
         scene.prepare();
         let ray = Ray::new(scene.camera_position(), scene.view_direction(elevation, azimuth));
-        // Sums of x and x² for the total, the single and the multiple scattering.
-        let mut sums = [[0.0f64; 2]; 3];
         let start = Instant::now();
-        for i in 0..paths {
+        // The total, the single and the multiple scattering of each path.
+        let sums = sum_samples(0, paths, &|i| {
             let mut st = Stream::new(i, 1, 1);
             let wl = SampledWavelengths::sample_visible(st.uniform());
             let ps = PathSpectra::new(&scene.world, wl);
@@ -70,29 +75,20 @@ fn main() {
                     .sum::<f64>()
                     / 4.0
             };
-            for (s, v) in sums
-                .iter_mut()
-                .zip([y(r.total), y(r.layers.single), y(r.layers.multiple)])
-            {
-                s[0] += v;
-                s[1] += v * v;
-            }
-        }
+            [y(r.total), y(r.layers.single), y(r.layers.multiple)]
+        });
         let per_path = start.elapsed().as_secs_f64() / paths as f64;
-        let n = paths as f64;
-        let rel = |s: [f64; 2]| {
-            let mean = s[0] / n;
-            ((s[1] / n - mean * mean).max(0.0) * n / (n - 1.0)).sqrt() / mean
-        };
-        let total = rel(sums[0]);
+        // Relative standard deviation per path: the standard error's, times √n.
+        let rel = |k: usize| sums.measure(k).relative() * (sums.n as f64).sqrt();
+        let total = rel(0);
         println!(
             "{est}: mean {:.4e}, relative std per path {total:.3} (single {:.3e}: {:.3}, multiple {:.3e}: {:.3}), \
              {:.1} µs a path, efficiency {:.3e}",
-            sums[0][0] / n,
-            sums[1][0] / n,
-            rel(sums[1]),
-            sums[2][0] / n,
-            rel(sums[2]),
+            sums.measure(0).mean,
+            sums.measure(1).mean,
+            rel(1),
+            sums.measure(2).mean,
+            rel(2),
             1e6 * per_path,
             1.0 / (total * total * per_path)
         );
