@@ -1008,6 +1008,11 @@ pub struct Lanes {
 /// `∫ g e^{−τ} dτ` [`exponential_step`] gives exactly. No Chapman column at any step: a guide's
 /// errors cost variance, never bias.
 pub fn single_scattered(world: &World, ps: &Lanes, ray: &Ray, axis: DVec3) -> f64 {
+    single_scattered_in(world, ps, ray, axis, SINGLE_STEPS)
+}
+
+/// [`single_scattered`] with `steps` steps per lit interval before the halving.
+fn single_scattered_in(world: &World, ps: &Lanes, ray: &Ray, axis: DVec3, steps: usize) -> f64 {
     let atm = &world.atmosphere;
     let Some(iv) = world.interval(ray) else {
         return 0.0;
@@ -1058,12 +1063,9 @@ pub fn single_scattered(world: &World, ps: &Lanes, ray: &Ray, axis: DVec3) -> f6
             tau += atm.optical_depth(ray, pos, a, &ps.k);
         }
         let parts: [(f64, f64, usize); 2] = if perigee > a && perigee < b {
-            [
-                (a, perigee, SINGLE_STEPS / 2),
-                (perigee, b, SINGLE_STEPS - SINGLE_STEPS / 2),
-            ]
+            [(a, perigee, steps / 2), (perigee, b, steps - steps / 2)]
         } else {
-            [(a, b, SINGLE_STEPS), (b, b, 0)]
+            [(a, b, steps), (b, b, 0)]
         };
         // The walk's position and probe, carried from one part into the next.
         let (mut ta, mut ea) = (a, at(a));

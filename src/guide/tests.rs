@@ -73,6 +73,18 @@ fn guide_sampler_passes_chi_square() {
     }
 }
 
+/// Lines of sight at −6°: (altitude, distance towards the star's azimuth, elevation, azimuth);
+/// the last starts lit 300 km towards the star, crosses the shadow's edge and ends on the ground.
+const LINES_AT_MINUS_6: &[(f64, f64, f64, f64)] = &[
+    (1.0, 0.0, 90.0, 0.0),
+    (1.0, 0.0, 5.0, 0.0),
+    (1.0, 0.0, 2.0, 30.0),
+    (1.0, 0.0, 20.0, 180.0),
+    (10_000.0, 0.0, 0.0, 0.0),
+    (30_000.0, 0.0, -3.0, 20.0),
+    (30_000.0, 300e3, -20.0, 0.0),
+];
+
 /// The build's single scattering (steps halved where a lane's light or the density changes by
 /// more than e, point star, `T★` from the column table) against the deterministic
 /// single-scattering reference on lines of sight at −6°, lit and partly shadowed, one of them
@@ -105,15 +117,7 @@ fn guide_quadrature_matches_the_reference() {
     for (ps, lambdas) in [(lanes_550(world), vec![550.0; 4]), (spread_lanes, spread.to_vec())] {
         // (altitude, distance towards the star's azimuth, elevation, azimuth): the last line
         // starts lit 300 km towards the star, crosses the shadow's edge and ends on the ground.
-        for &(h, dist, el, az) in &[
-            (1.0, 0.0, 90.0, 0.0),
-            (1.0, 0.0, 5.0, 0.0),
-            (1.0, 0.0, 2.0, 30.0),
-            (1.0, 0.0, 20.0, 180.0),
-            (10_000.0, 0.0, 0.0, 0.0),
-            (30_000.0, 0.0, -3.0, 20.0),
-            (30_000.0, 300e3, -20.0, 0.0),
-        ] {
+        for &(h, dist, el, az) in LINES_AT_MINUS_6 {
             let x = point(world, h, dist / 6.371e6);
             let frame = local_frame(x.normalize(), s);
             let (e, a) = (f64::to_radians(el), f64::to_radians(az));
@@ -292,4 +296,46 @@ fn exponential_step_matches_quadrature() {
     );
     assert_eq!(exponential_step(0.0, 1.0, 2.0), 0.0);
     assert_eq!(exponential_step(1.0, 0.0, 0.0), 0.0);
+}
+
+/// The same stepping with 16 times the steps before the halving converges on the reference:
+/// within 1 % on every line at 440/520/600/680 nm. The default's up to 7.5 % is the coarse
+/// grid's, not a fault of the scheme; a biased step integral, a lane's optical depth taken at
+/// the wrong end of a step or a lane mixed up with another would not converge.
+#[test]
+fn guide_single_scattering_converges() {
+    let scene = fig8(-6.0);
+    let world = &scene.world;
+    let light = world.lights()[0];
+    let s = light.direction();
+    let lambdas = [440.0, 520.0, 600.0, 680.0];
+    let wl = SampledWavelengths {
+        lambda: lambdas,
+        pdf: [1.0; 4],
+    };
+    let ps = Lanes {
+        wl,
+        k: world.atmosphere.coefficients(&wl),
+    };
+    for &(h, dist, el, az) in LINES_AT_MINUS_6 {
+        let x = point(world, h, dist / 6.371e6);
+        let frame = local_frame(x.normalize(), s);
+        let (e, a) = (f64::to_radians(el), f64::to_radians(az));
+        let ray = Ray::new(
+            x,
+            frame.to_world(DVec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin())),
+        );
+        let got = single_scattered_in(world, &ps, &ray, s, 16 * SINGLE_STEPS);
+        let want: f64 = reference_single_spectrum(world, &light, &ray, &lambdas, DiskRule::Point)
+            .iter()
+            .sum();
+        println!(
+            "line ({h} m, {dist} m, {el}°, {az}°): {:+.3} %",
+            100.0 * (got / want - 1.0)
+        );
+        assert!(
+            want > 0.0 && (got - want).abs() <= 0.01 * want,
+            "line ({h} m, {dist} m, {el}°, {az}°): {got:e} against {want:e}"
+        );
+    }
 }
