@@ -115,8 +115,6 @@ fn guide_quadrature_matches_the_reference() {
     };
     let mut checked = 0;
     for (ps, lambdas) in [(lanes_550(world), vec![550.0; 4]), (spread_lanes, spread.to_vec())] {
-        // (altitude, distance towards the star's azimuth, elevation, azimuth): the last line
-        // starts lit 300 km towards the star, crosses the shadow's edge and ends on the ground.
         for &(h, dist, el, az) in LINES_AT_MINUS_6 {
             let x = point(world, h, dist / 6.371e6);
             let frame = local_frame(x.normalize(), s);
