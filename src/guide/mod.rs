@@ -235,14 +235,7 @@ impl RadianceGuide {
                 (v * v.abs()).clamp(-1.0, 1.0)
             })
             .collect();
-        let wl = SampledWavelengths {
-            lambda: wavelengths_nm,
-            pdf: [1.0; 4],
-        };
-        let ps = Lanes {
-            wl,
-            k: world.atmosphere.coefficients(&wl),
-        };
+        let ps = Lanes::at(world, wavelengths_nm);
         let mut guide = RadianceGuide {
             res,
             ground_radius,
@@ -995,6 +988,20 @@ struct PhaseMatrices {
 pub struct Lanes {
     pub wl: SampledWavelengths,
     pub k: Coefficients,
+}
+
+impl Lanes {
+    /// Four lanes at `wavelengths_nm` (unit densities) and `world`'s coefficients there.
+    pub fn at(world: &World, wavelengths_nm: [f64; 4]) -> Lanes {
+        let wl = SampledWavelengths {
+            lambda: wavelengths_nm,
+            pdf: [1.0; 4],
+        };
+        Lanes {
+            wl,
+            k: world.atmosphere.coefficients(&wl),
+        }
+    }
 }
 
 /// Single-scattered radiance per unit irradiance along `-ray.dir` at the ray origin, summed

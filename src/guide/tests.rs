@@ -22,14 +22,20 @@ const SMALL: GuideResolution = GuideResolution {
 
 /// Four lanes at 550 nm and their coefficients.
 fn lanes_550(world: &World) -> Lanes {
-    let wl = SampledWavelengths {
-        lambda: [550.0; 4],
-        pdf: [1.0; 4],
-    };
-    Lanes {
-        wl,
-        k: world.atmosphere.coefficients(&wl),
-    }
+    Lanes::at(world, [550.0; 4])
+}
+
+/// The ray of one of [`LINES_AT_MINUS_6`]: from `h` metres up, `dist` metres towards the
+/// star's azimuth, at elevation `el` and azimuth `az` (degrees, from the star's) in the local
+/// frame there.
+fn line_ray(world: &World, &(h, dist, el, az): &(f64, f64, f64, f64)) -> Ray {
+    let x = point(world, h, dist / 6.371e6);
+    let frame = local_frame(x.normalize(), world.lights()[0].direction());
+    let (e, a) = (f64::to_radians(el), f64::to_radians(az));
+    Ray::new(
+        x,
+        frame.to_world(DVec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin())),
+    )
 }
 
 /// A point `h` metres above the ground, `ang` radians from the camera towards the star's
@@ -103,24 +109,12 @@ fn guide_quadrature_matches_the_reference() {
     // One wavelength in all four lanes, and four different ones (a lane mixed up with the
     // hero would be off by the spectrum's slope).
     let spread = [440.0, 520.0, 600.0, 680.0];
-    let spread_lanes = {
-        let wl = SampledWavelengths {
-            lambda: spread,
-            pdf: [1.0; 4],
-        };
-        Lanes {
-            wl,
-            k: world.atmosphere.coefficients(&wl),
-        }
-    };
+    let spread_lanes = Lanes::at(world, spread);
     let mut checked = 0;
     for (ps, lambdas) in [(lanes_550(world), vec![550.0; 4]), (spread_lanes, spread.to_vec())] {
-        for &(h, dist, el, az) in LINES_AT_MINUS_6 {
-            let x = point(world, h, dist / 6.371e6);
-            let frame = local_frame(x.normalize(), s);
-            let (e, a) = (f64::to_radians(el), f64::to_radians(az));
-            let dir = frame.to_world(DVec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin()));
-            let ray = Ray::new(x, dir);
+        for line in LINES_AT_MINUS_6 {
+            let &(h, dist, el, az) = line;
+            let ray = line_ray(world, line);
             let got = single_scattered(world, &ps, &ray, s);
             let want: f64 = reference_single_spectrum(world, &light, &ray, &lambdas, DiskRule::Point)
                 .iter()
@@ -307,22 +301,10 @@ fn guide_single_scattering_converges() {
     let light = world.lights()[0];
     let s = light.direction();
     let lambdas = [440.0, 520.0, 600.0, 680.0];
-    let wl = SampledWavelengths {
-        lambda: lambdas,
-        pdf: [1.0; 4],
-    };
-    let ps = Lanes {
-        wl,
-        k: world.atmosphere.coefficients(&wl),
-    };
-    for &(h, dist, el, az) in LINES_AT_MINUS_6 {
-        let x = point(world, h, dist / 6.371e6);
-        let frame = local_frame(x.normalize(), s);
-        let (e, a) = (f64::to_radians(el), f64::to_radians(az));
-        let ray = Ray::new(
-            x,
-            frame.to_world(DVec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin())),
-        );
+    let ps = Lanes::at(world, lambdas);
+    for line in LINES_AT_MINUS_6 {
+        let &(h, dist, el, az) = line;
+        let ray = line_ray(world, line);
         let got = single_scattered_in(world, &ps, &ray, s, 16 * SINGLE_STEPS);
         let want: f64 = reference_single_spectrum(world, &light, &ray, &lambdas, DiskRule::Point)
             .iter()
