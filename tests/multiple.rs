@@ -222,25 +222,30 @@ fn star_directed_agrees_with_the_baseline() {
 }
 
 /// Lines for the guided estimators against the baseline: star elevation, camera altitude, view
-/// elevation, view azimuth, and paths per side (enough that 4σ of the difference is at most 3 %
-/// of the value: the baseline's noise dominates). By day, at sunset, at dusk, and at −12° and
-/// −18° the lines from orbit through the limb, which the baseline can converge in CI time.
-const GUIDED_LINES: [(f64, f64, f64, f64, u64); 13] = [
-    (20.0, 1.0, 90.0, 0.0, 120_000),
-    (20.0, 1.0, 10.0, 180.0, 250_000),
-    (-2.0, 1.0, 30.0, 90.0, 100_000),
-    (-5.711, 1.0, 5.0, 0.0, 400_000),
-    (-5.711, 10_000.0, 2.0, 0.0, 300_000),
-    (-5.711, 10_000.0, 5.0, 0.0, 300_000),
-    (-12.0, 400_000.0, -19.0, 0.0, 60_000),
-    (-12.0, 100_000.0, 0.0, 0.0, 100_000),
-    (-12.0, 400_000.0, -19.5, 45.0, 100_000),
-    (-18.0, 400_000.0, -19.0, 0.0, 60_000),
-    (-18.0, 400_000.0, -18.5, 0.0, 100_000),
-    (-18.0, 200_000.0, -5.0, 0.0, 100_000),
+/// elevation, view azimuth, and paths for the guided estimator and for the baseline (enough that
+/// 4σ of the difference is at most 3 % of the value: the baseline's noise dominates). By day, at
+/// sunset, at dusk, and at −12° and −18° the lines from orbit through the limb, which the
+/// baseline can converge in CI time; and the ground seen from 1 m by day and at dusk.
+const GUIDED_LINES: [(f64, f64, f64, f64, u64, u64); 14] = [
+    (20.0, 1.0, 90.0, 0.0, 120_000, 120_000),
+    (20.0, 1.0, 10.0, 180.0, 250_000, 250_000),
+    (-2.0, 1.0, 30.0, 90.0, 100_000, 100_000),
+    (-5.711, 1.0, 5.0, 0.0, 400_000, 400_000),
+    (-5.711, 10_000.0, 2.0, 0.0, 300_000, 300_000),
+    (-5.711, 10_000.0, 5.0, 0.0, 300_000, 300_000),
+    (-12.0, 400_000.0, -19.0, 0.0, 60_000, 60_000),
+    (-12.0, 100_000.0, 0.0, 0.0, 100_000, 100_000),
+    (-12.0, 400_000.0, -19.5, 45.0, 100_000, 100_000),
+    (-18.0, 400_000.0, -19.0, 0.0, 60_000, 60_000),
+    (-18.0, 400_000.0, -18.5, 0.0, 100_000, 100_000),
+    (-18.0, 200_000.0, -5.0, 0.0, 100_000, 100_000),
+    // The ground at dusk, lit by the sky alone: all its light comes through the bounce, which
+    // the guide draws towards the bright sky (per path the baseline's relative std is about
+    // 14, heavy-tailed, the guided one's 2).
+    (-5.711, 1.0, -20.0, 0.0, 800_000, 5_000_000),
     // The sunlit ground seen from 1 m: the camera segment's guided share gives way to the
     // ground's light (the guide's estimate of it).
-    (20.0, 1.0, -20.0, 180.0, 100_000),
+    (20.0, 1.0, -20.0, 180.0, 100_000, 100_000),
 ];
 
 /// Each technique alone and the combinations, as overrides: the default guided estimator (guided
@@ -291,19 +296,19 @@ fn guided_scene(star: f64, alt: f64, seed: usize, extra: &[&str]) -> Scene {
 }
 
 /// The guided estimators are unbiased: each technique alone and their combinations agree with
-/// the baseline (different seeds, Welch's t-test) on thirteen lines by day (one of them the ground), at dusk and in deep
-/// twilight, each technique on two lines, each line with enough paths that 4σ of the difference
-/// is at most 3 % of the value.
+/// the baseline (different seeds, Welch's t-test) on fourteen lines by day, at dusk and in deep
+/// twilight (two of them the ground), each technique on two lines or more, each line with enough
+/// paths that 4σ of the difference is at most 3 % of the value.
 #[test]
 fn guided_agrees_with_the_baseline() {
     let mut failures = Vec::new();
-    for (k, &(star, alt, el, az, n)) in GUIDED_LINES.iter().enumerate() {
+    for (k, &(star, alt, el, az, n, n_base)) in GUIDED_LINES.iter().enumerate() {
         let base = probe(
             &guided_scene(star, alt, 300 + k, &["render.ms_estimator=baseline"]),
             el,
             az,
             550.0,
-            n,
+            n_base,
         );
         let (name, sets) = TECHNIQUES[k % TECHNIQUES.len()];
         let g = probe(&guided_scene(star, alt, 400 + k, sets), el, az, 550.0, n);
@@ -327,8 +332,9 @@ fn guided_agrees_with_the_baseline() {
 
 /// A deliberately wrong guide costs variance, not bias: with the table flipped in `μ` (light
 /// expected from below the horizon; at −5.711° from 10 km, 2° above the horizon towards the
-/// star) or with half of its azimuths zeroed (at −12° from the ground, 10° above the horizon
-/// towards the star), the guided estimate agrees with the correct guide's (Welch, different
+/// star, and on the ground seen from 1 m, where the ground's bounce then draws every guided
+/// direction into the ground) or with half of its azimuths zeroed (at −12° from the ground, 10°
+/// above the horizon towards the star), the guided estimate agrees with the correct guide's (Welch, different
 /// seeds, 4σ of the difference at most 12 % of the value). (The flipped table at −12°, 10°
 /// towards the star, had 6.6× the correct guide's standard error: too noisy for a test with
 /// power at CI cost, hence the two lines above.)
@@ -339,6 +345,7 @@ fn a_wrong_guide_changes_the_variance_not_the_mean() {
     let cases = [
         (Corruption::FlipCosine, -5.711, 10_000.0, 2.0, 200_000),
         (Corruption::ZeroHalf, -12.0, 1.0, 10.0, 400_000),
+        (Corruption::FlipCosine, -5.711, 1.0, -20.0, 200_000),
     ];
     for (k, &(how, star, alt, el, n)) in cases.iter().enumerate() {
         // Every vertex guided (the default), so that the table matters as much as it can.

@@ -86,13 +86,33 @@ pub const DEFAULT_ORDERS: usize = 3;
 /// Altitude scale of the node spacing (m): nodes are uniform in `ln(1 + h/H₀)`.
 const ALTITUDE_SCALE: f64 = 2000.0;
 
+/// Per node, a distribution over the cells of a node's sphere of directions (`cosines ×
+/// azimuths`, row-major in `μ`), drawn by a marginal CDF over the `μ` rows and a conditional
+/// one over the `φ` columns of the chosen row.
+#[derive(Clone, Debug, Default)]
+struct CellDistribution {
+    /// Per node: the cells' probabilities.
+    prob: Vec<f64>,
+    /// Per node: the marginal CDF over `μ` cells (`cosines + 1` entries).
+    cdf_mu: Vec<f64>,
+    /// Per node and `μ` cell: the conditional CDF over `φ` cells (`azimuths + 1` entries).
+    cdf_phi: Vec<f64>,
+}
+
+impl CellDistribution {
+    /// Entries held (for the memory figure).
+    fn len(&self) -> usize {
+        self.prob.len() + self.cdf_mu.len() + self.cdf_phi.len()
+    }
+}
+
 /// One light's table (its axis is the light's centre direction).
 #[derive(Clone, Debug)]
 struct LightGuide {
     axis: DVec3,
-    /// Per node `(altitude, star angle)`: the cells' probabilities, `cosines × azimuths`,
-    /// row-major in `μ`.
-    prob: Vec<f64>,
+    /// Per node `(altitude, star angle)`: directions in proportion to the table's radiance
+    /// (`L Ω` per cell), for the medium's vertices.
+    directions: CellDistribution,
     /// Per node and cell (flat, `node · cells + cell`): the scattering density per unit
     /// opacity `J̃(x, ω)` of the table's radiance — the light a collision there sends towards
     /// `−ω`, used to guide collision distances ([`RadianceGuide::segment_importance`]).
@@ -101,10 +121,10 @@ struct LightGuide {
     /// lowest node (`∫_{μ>0} L μ dω`), for the light the ground sends back
     /// ([`RadianceGuide::ground_radiance`]).
     ground_irradiance: Vec<f64>,
-    /// Per node: the marginal CDF over `μ` cells (`cosines + 1` entries).
-    cdf_mu: Vec<f64>,
-    /// Per node and `μ` cell: the conditional CDF over `φ` cells (`azimuths + 1` entries).
-    cdf_phi: Vec<f64>,
+    /// Per star angle, at the lowest node: directions in proportion to the light a horizontal
+    /// surface receives (`L μ Ω` per cell of the upper hemisphere), for the ground's bounce
+    /// ([`RadianceGuide::sample_ground`]).
+    ground: CellDistribution,
 }
 
 /// The guide: one table per light, mixed by the lights' selection pmf.
@@ -248,7 +268,6 @@ impl RadianceGuide {
             lit: false,
         };
         let phase = guide.phase_matrices(world, wavelengths_nm);
-        let cells = res.cosines * res.azimuths;
         let mut lit = false;
         for light in world.lights() {
             let axis = light.direction();
@@ -290,12 +309,14 @@ impl RadianceGuide {
                 axis,
                 ground_irradiance,
                 density: density_of(&tables),
-                prob: Vec::with_capacity(nodes.len() * cells),
-                cdf_mu: Vec::with_capacity(nodes.len() * (res.cosines + 1)),
-                cdf_phi: Vec::with_capacity(nodes.len() * res.cosines * (res.azimuths + 1)),
+                directions: CellDistribution::default(),
+                ground: CellDistribution::default(),
             };
-            for radiance in tables {
-                guide.push_node(&mut lg, &radiance);
+            for radiance in &tables[..res.star_angles] {
+                guide.push_node(&mut lg.ground, guide.cell_weights(radiance, true), true);
+            }
+            for radiance in &tables {
+                guide.push_node(&mut lg.directions, guide.cell_weights(radiance, false), false);
             }
             guide.lights.push(lg);
         }
@@ -318,9 +339,7 @@ impl RadianceGuide {
     pub fn bytes(&self) -> usize {
         self.lights
             .iter()
-            .map(|l| {
-                8 * (l.prob.len() + l.density.len() + l.ground_irradiance.len() + l.cdf_mu.len() + l.cdf_phi.len())
-            })
+            .map(|l| 8 * (l.directions.len() + l.density.len() + l.ground_irradiance.len() + l.ground.len()))
             .sum::<usize>()
             + 8 * self.mu_edges.len()
     }
@@ -348,25 +367,25 @@ impl RadianceGuide {
                 axis: l.axis,
                 ground_irradiance,
                 density: l.density.clone(),
-                prob: Vec::new(),
-                cdf_mu: Vec::new(),
-                cdf_phi: Vec::new(),
+                directions: CellDistribution::default(),
+                ground: CellDistribution::default(),
             };
             let mut density = l.density.clone();
             for node in density.chunks_mut(cells) {
                 corrupt(node, how, res);
             }
             lg.density = density;
-            for node in l.prob.chunks(cells) {
-                let mut w: Vec<f64> = node.to_vec();
-                corrupt(&mut w, how, res);
-                // Back to radiance per solid angle, as push_node expects.
-                let radiance: Vec<f64> = w
-                    .iter()
-                    .enumerate()
-                    .map(|(c, &p)| p / self.cell_solid_angle(c / res.azimuths))
-                    .collect();
-                out.push_node(&mut lg, &radiance);
+            // The cells' probabilities are their weights up to a factor, which push_node
+            // divides out.
+            for (from, to, upward) in [
+                (&l.directions, &mut lg.directions, false),
+                (&l.ground, &mut lg.ground, true),
+            ] {
+                for node in from.prob.chunks(cells) {
+                    let mut w: Vec<f64> = node.to_vec();
+                    corrupt(&mut w, how, res);
+                    out.push_node(to, w, upward);
+                }
             }
             out.lights.push(lg);
         }
@@ -597,18 +616,26 @@ impl RadianceGuide {
     /// `∫_{μ>0} L μ dω` of one node's cells' radiance `l` (the sky's irradiance on a surface
     /// facing up).
     fn irradiance_up(&self, l: &[f64]) -> f64 {
+        self.cell_weights(l, true).iter().sum()
+    }
+
+    /// Each cell's share of one node's radiance `l` (per solid angle): `L Ω`, or with `upward`
+    /// the light it gives a surface facing up, `L μ Ω` (`μ` at the cell's centre; 0 below the
+    /// horizon). A cell of non-finite or negative radiance gets 0.
+    fn cell_weights(&self, l: &[f64], upward: bool) -> Vec<f64> {
         let res = self.res;
         (0..res.cosines * res.azimuths)
             .map(|c| {
                 let a = c / res.azimuths;
                 let mu = 0.5 * (self.mu_edges[a] + self.mu_edges[a + 1]);
-                if mu > 0.0 && l[c].is_finite() && l[c] > 0.0 {
-                    l[c] * mu * self.cell_solid_angle(a)
+                let factor = if upward { mu } else { 1.0 };
+                if factor > 0.0 && l[c].is_finite() && l[c] > 0.0 {
+                    l[c] * factor * self.cell_solid_angle(a)
                 } else {
                     0.0
                 }
             })
-            .sum()
+            .collect()
     }
 
     /// The guide's estimate of the radiance a Lambertian ground of albedo 1 sends up at `x` (on
@@ -648,47 +675,35 @@ impl RadianceGuide {
         a * res.azimuths + k
     }
 
-    /// Appends one node's distribution from its cells' radiance (per solid angle).
-    fn push_node(&self, lg: &mut LightGuide, radiance: &[f64]) {
+    /// Appends one node's distribution from its cells' weights `w` (of [`Self::cell_weights`];
+    /// the same `upward`). A node that saw no light gets the distribution of a uniform radiance:
+    /// uniform on the sphere, or with `upward` cosine-weighted on the upper hemisphere.
+    fn push_node(&self, cells: &mut CellDistribution, mut w: Vec<f64>, upward: bool) {
         let res = self.res;
-        let mut w: Vec<f64> = radiance
-            .iter()
-            .enumerate()
-            .map(|(c, &l)| {
-                if l.is_finite() && l > 0.0 {
-                    l * self.cell_solid_angle(c / res.azimuths)
-                } else {
-                    0.0
-                }
-            })
-            .collect();
         let mut total: f64 = w.iter().sum();
         if !(total > 0.0) {
-            // Nothing lit: the uniform distribution on the sphere.
-            for (c, x) in w.iter_mut().enumerate() {
-                *x = self.cell_solid_angle(c / res.azimuths);
-            }
+            w = self.cell_weights(&vec![1.0; w.len()], upward);
             total = w.iter().sum();
         }
         let mut acc = 0.0;
-        lg.cdf_mu.push(0.0);
+        cells.cdf_mu.push(0.0);
         for a in 0..res.cosines {
             let row = &w[a * res.azimuths..(a + 1) * res.azimuths];
             let row_sum: f64 = row.iter().sum();
             acc += row_sum / total;
-            lg.cdf_mu.push(acc);
+            cells.cdf_mu.push(acc);
             let mut racc = 0.0;
-            lg.cdf_phi.push(0.0);
+            cells.cdf_phi.push(0.0);
             for &x in row {
                 racc += if row_sum > 0.0 {
                     x / row_sum
                 } else {
                     1.0 / res.azimuths as f64
                 };
-                lg.cdf_phi.push(racc);
+                cells.cdf_phi.push(racc);
             }
         }
-        lg.prob.extend(w.iter().map(|x| x / total));
+        cells.prob.extend(w.iter().map(|x| x / total));
     }
 
     /// The star-angle node below the angle between `up` and a light's `axis`, and the weight of
@@ -730,12 +745,62 @@ impl RadianceGuide {
         let lg = &self.lights[li];
         let (nodes, w, frame) = self.neighbours(x, axis_of(world, li, lg));
         let (n, u0) = pick(&w, u0);
-        let node = nodes[n];
+        let dir = self.sample_cells(&lg.directions, nodes[n], &frame, [u0, u[1]]);
+        debug_assert!(dir.is_finite(), "non-finite guided direction at {x:?}");
+        dir
+    }
+
+    /// The density (sr⁻¹) with which [`RadianceGuide::sample`] draws `dir` at `x`.
+    pub fn pdf(&self, world: &World, x: DVec3, dir: DVec3) -> f64 {
+        let mut p = 0.0;
+        for (li, lg) in self.lights.iter().enumerate() {
+            let (nodes, w, frame) = self.neighbours(x, axis_of(world, li, lg));
+            p += world.light_pmf(li) * self.cells_pdf(&lg.directions, &nodes, &w, &frame, dir);
+        }
+        p
+    }
+
+    /// Draws the direction of a bounce off the ground at `x` (on the ground) from two uniform
+    /// numbers, in proportion to the light the table gives a horizontal surface there from
+    /// each cell (`L μ`; the lowest nodes, by the star angle's blending weight). Directions
+    /// below the horizon have density 0.
+    pub fn sample_ground(&self, world: &World, x: DVec3, u: [f64; 2]) -> DVec3 {
+        let (li, _, u0) = world.select_light(u[0]);
+        let lg = &self.lights[li];
+        let (nodes, w, frame) = self.ground_neighbours(x, axis_of(world, li, lg));
+        let (n, u0) = pick(&w, u0);
+        let dir = self.sample_cells(&lg.ground, nodes[n], &frame, [u0, u[1]]);
+        debug_assert!(dir.is_finite(), "non-finite guided bounce at {x:?}");
+        dir
+    }
+
+    /// The density (sr⁻¹) with which [`RadianceGuide::sample_ground`] draws `dir` at `x`.
+    pub fn pdf_ground(&self, world: &World, x: DVec3, dir: DVec3) -> f64 {
+        let mut p = 0.0;
+        for (li, lg) in self.lights.iter().enumerate() {
+            let (nodes, w, frame) = self.ground_neighbours(x, axis_of(world, li, lg));
+            p += world.light_pmf(li) * self.cells_pdf(&lg.ground, &nodes, &w, &frame, dir);
+        }
+        p
+    }
+
+    /// The two lowest nodes around a ground point `x` (indices into the ground's
+    /// distribution, padded to four with weight 0), their weights and `x`'s local frame.
+    #[inline]
+    fn ground_neighbours(&self, x: DVec3, axis: DVec3) -> ([usize; 4], [f64; 4], Frame) {
+        let up = x.normalize();
+        let (j0, w) = self.star_angle_cell(up, axis);
+        ([j0, j0 + 1, j0, j0 + 1], [1.0 - w, w, 0.0, 0.0], local_frame(up, axis))
+    }
+
+    /// A direction drawn from node `node` of `cells` (a `μ` cell, a `φ` cell and sign, a point
+    /// in the cell), in the node's local `frame`.
+    fn sample_cells(&self, cells: &CellDistribution, node: usize, frame: &Frame, u: [f64; 2]) -> DVec3 {
         let res = self.res;
-        let cdf = &lg.cdf_mu[node * (res.cosines + 1)..(node + 1) * (res.cosines + 1)];
-        let (a, u0) = invert_cdf(cdf, u0);
+        let cdf = &cells.cdf_mu[node * (res.cosines + 1)..(node + 1) * (res.cosines + 1)];
+        let (a, u0) = invert_cdf(cdf, u[0]);
         let base = (node * res.cosines + a) * (res.azimuths + 1);
-        let cdf = &lg.cdf_phi[base..base + res.azimuths + 1];
+        let cdf = &cells.cdf_phi[base..base + res.azimuths + 1];
         // The sign of φ from the first half of u[1], the cell from the rest.
         let (sign, u1) = if u[1] < 0.5 {
             (1.0, 2.0 * u[1])
@@ -746,28 +811,21 @@ impl RadianceGuide {
         let mu = self.mu_edges[a] + u0 * (self.mu_edges[a + 1] - self.mu_edges[a]);
         let phi = sign * PI * (k as f64 + u1) / res.azimuths as f64;
         let s = (1.0 - mu * mu).max(0.0).sqrt();
-        let dir = frame.to_world(DVec3::new(s * phi.cos(), s * phi.sin(), mu)).normalize();
-        debug_assert!(dir.is_finite(), "non-finite guided direction at {x:?}");
-        dir
+        frame.to_world(DVec3::new(s * phi.cos(), s * phi.sin(), mu)).normalize()
     }
 
-    /// The density (sr⁻¹) with which [`RadianceGuide::sample`] draws `dir` at `x`.
-    pub fn pdf(&self, world: &World, x: DVec3, dir: DVec3) -> f64 {
+    /// The density (sr⁻¹) of `dir` under `cells`' nodes `nodes` blended by `w`, in `frame`.
+    #[inline]
+    fn cells_pdf(&self, cells: &CellDistribution, nodes: &[usize; 4], w: &[f64; 4], frame: &Frame, dir: DVec3) -> f64 {
         let res = self.res;
+        let cell = self.cell_of(frame.to_local(dir));
         let mut p = 0.0;
-        for (li, lg) in self.lights.iter().enumerate() {
-            let (nodes, w, frame) = self.neighbours(x, axis_of(world, li, lg));
-            let cell = self.cell_of(frame.to_local(dir));
-            let a = cell / res.azimuths;
-            let mut pl = 0.0;
-            for (n, &wn) in nodes.iter().zip(&w) {
-                if wn > 0.0 {
-                    pl += wn * lg.prob[n * res.cosines * res.azimuths + cell];
-                }
+        for (n, &wn) in nodes.iter().zip(w) {
+            if wn > 0.0 {
+                p += wn * cells.prob[n * res.cosines * res.azimuths + cell];
             }
-            p += world.light_pmf(li) * pl / self.cell_solid_angle(a);
         }
-        p
+        p / self.cell_solid_angle(cell / res.azimuths)
     }
 }
 

@@ -79,6 +79,42 @@ fn guide_sampler_passes_chi_square() {
     }
 }
 
+/// The ground bounce's sampler against its own density, binned in `(μ, φ)` on the upper
+/// hemisphere: on the ground under the camera at −6° (dusk) and at −12° (sky-lit only), and
+/// 700 km towards the star at −6°, where the star angle falls between nodes. Every direction is
+/// above the horizon, and the same samples must reject the cosine density (the ground's own
+/// sampler), which they would match if the guide's light were ignored.
+#[test]
+fn ground_sampler_passes_chi_square() {
+    let places = [(-5.711, 0.0), (-12.0, 0.0), (-5.711, 700e3 / 6.371e6)];
+    let alpha = sidak_alpha(0.01, places.len());
+    let chi2 = Chi2::new([0.0, 1.0], [-PI, PI], 21, 15);
+    for (k, &(star, ang)) in places.iter().enumerate() {
+        let scene = fig8(star);
+        let world = &scene.world;
+        let guide = RadianceGuide::build(world, [550.0; 4], SMALL);
+        let x = point(world, 0.0, ang);
+        let frame = local_frame(x.normalize(), world.lights()[0].direction());
+        let mut st = Stream::new(6, k as u64, 17);
+        let samples: Vec<[f64; 2]> = (0..200_000)
+            .map(|_| {
+                let d = guide.sample_ground(world, x, st.uniform2());
+                assert!((d.length() - 1.0).abs() < 1e-12, "{d:?}");
+                let l = frame.to_local(d);
+                assert!(l.z > 0.0, "a bounce into the ground: {l:?}");
+                [l.z.min(1.0), l.y.atan2(l.x)]
+            })
+            .collect();
+        let density = |c: f64, phi: f64| {
+            let s = (1.0 - c * c).max(0.0).sqrt();
+            guide.pdf_ground(world, x, frame.to_world(DVec3::new(s * phi.cos(), s * phi.sin(), c)))
+        };
+        let at = format!("ground bounce at {star}°, {ang} rad");
+        chi2.assert_fits(&samples, density, alpha, &at);
+        assert!(chi2.p_value(&samples, |c, _| c / PI) < 1e-6, "{at}: as good as cosine");
+    }
+}
+
 /// Lines of sight at −6°: (altitude, distance towards the star's azimuth, elevation, azimuth);
 /// the last starts lit 300 km towards the star, crosses the shadow's edge and ends on the ground.
 const LINES_AT_MINUS_6: &[(f64, f64, f64, f64)] = &[

@@ -363,9 +363,34 @@ pub fn multiple_scattering(
                         beta * tau_light.exp_neg() * ps.irradiance[li] * (albedo / PI * cos / (pmf * mis.combine(r)));
                     add(&mut out, depth, c);
                 }
-                beta *= albedo;
-                let local = cosine_hemisphere(u_bounce);
-                ray = Ray::new(x, Frame::from_z(n).to_world(local).normalize());
+                // The bounce: cosine-distributed, or (share α_g, at a guided vertex) from the
+                // guide's light on a horizontal surface, one-sample MIS of the two
+                // (`cos/π / ((1 − α_g) cos/π + α_g p_g)`; the same for every wavelength).
+                let dir = match mixture.guide {
+                    Some((table, a_g)) if a_g > 0.0 => {
+                        let dir = if u_bounce[0] < a_g {
+                            let u0 = (u_bounce[0] / a_g).min(1.0 - f64::EPSILON);
+                            table.sample_ground(world, x, [u0, u_bounce[1]])
+                        } else {
+                            let u0 = ((u_bounce[0] - a_g) / (1.0 - a_g)).clamp(0.0, 1.0 - f64::EPSILON);
+                            Frame::from_z(n)
+                                .to_world(cosine_hemisphere([u0, u_bounce[1]]))
+                                .normalize()
+                        };
+                        let cos = dir.dot(n);
+                        if !(cos > 0.0) {
+                            break;
+                        }
+                        let p = (1.0 - a_g) * cos / PI + a_g * table.pdf_ground(world, x, dir);
+                        beta *= albedo * (cos / PI) / p;
+                        dir
+                    }
+                    _ => {
+                        beta *= albedo;
+                        Frame::from_z(n).to_world(cosine_hemisphere(u_bounce)).normalize()
+                    }
+                };
+                ray = Ray::new(x, dir);
                 // A light seen by a ground bounce is left to the ground NEE.
                 phase_vertex = None;
             }
