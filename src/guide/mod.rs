@@ -97,12 +97,15 @@ struct CellDistribution {
     cdf_mu: Vec<f64>,
     /// Per node and `μ` cell: the conditional CDF over `φ` cells (`azimuths + 1` entries).
     cdf_phi: Vec<f64>,
+    /// Per node: the sum of the cells' weights the probabilities were normalised by (0 for a
+    /// node that saw no light).
+    total: Vec<f64>,
 }
 
 impl CellDistribution {
     /// Entries held (for the memory figure).
     fn len(&self) -> usize {
-        self.prob.len() + self.cdf_mu.len() + self.cdf_phi.len()
+        self.prob.len() + self.cdf_mu.len() + self.cdf_phi.len() + self.total.len()
     }
 }
 
@@ -681,6 +684,7 @@ impl RadianceGuide {
     fn push_node(&self, cells: &mut CellDistribution, mut w: Vec<f64>, upward: bool) {
         let res = self.res;
         let mut total: f64 = w.iter().sum();
+        cells.total.push(if total > 0.0 { total } else { 0.0 });
         if !(total > 0.0) {
             w = self.cell_weights(&vec![1.0; w.len()], upward);
             total = w.iter().sum();
@@ -758,6 +762,26 @@ impl RadianceGuide {
             p += world.light_pmf(li) * self.cells_pdf(&lg.directions, &nodes, &w, &frame, dir);
         }
         p
+    }
+
+    /// The table's radiance arriving at `x` from `dir` (summed over the lanes and the lights;
+    /// bilinear in the nodes, constant in the cell): the light a path heading along `dir` from
+    /// `x` can expect to find, for Russian roulette.
+    pub fn radiance(&self, world: &World, x: DVec3, dir: DVec3) -> f64 {
+        let res = self.res;
+        let mut l = 0.0;
+        for (li, lg) in self.lights.iter().enumerate() {
+            let (nodes, w, frame) = self.neighbours(x, axis_of(world, li, lg));
+            let cell = self.cell_of(frame.to_local(dir));
+            let d = &lg.directions;
+            let omega = self.cell_solid_angle(cell / res.azimuths);
+            for (&n, &wn) in nodes.iter().zip(&w) {
+                if wn > 0.0 {
+                    l += wn * d.prob[n * res.cosines * res.azimuths + cell] * d.total[n] / omega;
+                }
+            }
+        }
+        l
     }
 
     /// Draws the direction of a bounce off the ground at `x` (on the ground) from two uniform

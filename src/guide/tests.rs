@@ -115,6 +115,46 @@ fn ground_sampler_passes_chi_square() {
     }
 }
 
+/// The guide's radiance lookup (its roulette's estimate of the light ahead) gives back, at a
+/// node and towards a cell's centre, the radiance the build computed there: with single
+/// scattering alone, `single_scattered` along that ray (to 1e-6; the build takes the cells on
+/// the star's side of the azimuth plane, the lookup also their mirror images), at three nodes
+/// from 1 km to 60 km. A lookup that mixed up cells, nodes or the normalisation of the cells'
+/// probabilities would miss by far more.
+#[test]
+fn guide_radiance_is_the_tables() {
+    let scene = fig8(-5.711);
+    let world = &scene.world;
+    let guide = RadianceGuide::build_orders(world, [550.0; 4], SMALL, 1);
+    let axis = world.lights()[0].direction();
+    let ps = lanes_550(world);
+    let cells = SMALL.cosines * SMALL.azimuths;
+    let mut lit = 0;
+    for &(i, j) in &[(3, 12), (5, 20), (8, 3)] {
+        let (x, frame) = guide.node_frame(axis, i, j);
+        let cases: Vec<(usize, f64, DVec3, f64)> = (0..cells)
+            .step_by(5)
+            .flat_map(|c| [(c, 1.0), (c, -1.0)])
+            .map(|(c, sign)| {
+                let dir = frame.to_world(guide.cell_direction(c, sign)).normalize();
+                (c, sign, dir, single_scattered(world, &ps, &Ray::new(x, dir), axis))
+            })
+            .collect();
+        // The node's position is exact only to rounding, which blends in its neighbours with
+        // weights of order 1e-15: an allowance of 1e-12 of the node's brightest cell.
+        let brightest = cases.iter().map(|c| c.3).fold(0.0, f64::max);
+        for (c, sign, dir, want) in cases {
+            let got = guide.radiance(world, x, dir);
+            assert!(
+                (got - want).abs() <= 1e-6 * want + 1e-12 * brightest,
+                "node ({i}, {j}), cell {c}, side {sign}: lookup {got:e}, table {want:e}"
+            );
+            lit += usize::from(want > 0.0);
+        }
+    }
+    assert!(lit > 20, "only {lit} lit cells");
+}
+
 /// Lines of sight at −6°: (altitude, distance towards the star's azimuth, elevation, azimuth);
 /// the last starts lit 300 km towards the star, crosses the shadow's edge and ends on the ground.
 const LINES_AT_MINUS_6: &[(f64, f64, f64, f64)] = &[

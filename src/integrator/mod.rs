@@ -124,6 +124,14 @@ pub struct Guided {
     /// alone). Applies on the first `max_depth` segments, where the vertices are guided: a
     /// free flight rarely carries a path up to the thin air that sees the lit shell.
     pub distance_fraction: f64,
+    /// Russian roulette from the third vertex keeps a path with probability at least
+    /// `β L̃(x, ω)/Ĩ` (with a floor; at most 1): the guide's radiance ahead of it `L̃` times
+    /// its throughput `β`, over the guide's estimate `Ĩ` of the light along the camera ray
+    /// (the air's, plus the ground's where the ray ends on it). A path whose throughput is low
+    /// but whose direction heads for bright light — a vertex in the shadowed air looking at
+    /// the twilight arch — is kept instead of surviving rarely with a large weight; `false` is
+    /// the throughput alone, as before.
+    pub roulette: bool,
     /// The precomputed table, built on first use (shared by all threads and by copies of the
     /// integrator).
     pub table: std::sync::Arc<crate::guide::LazyGuide>,

@@ -44,6 +44,9 @@ use std::f64::consts::PI;
 
 /// Russian roulette's lowest survival probability on guided paths (see `multiple_scattering`).
 pub const RR_FLOOR_GUIDED: f64 = 0.2;
+/// The same floor with the guide's roulette ([`super::Guided::roulette`]), which keeps a path
+/// that heads for bright light whatever its throughput.
+pub const RR_FLOOR_ROULETTE: f64 = 0.1;
 
 /// The previous medium vertex, for the MIS weight of a phase-sampled ray that reaches a light.
 #[derive(Clone, Copy)]
@@ -97,7 +100,13 @@ pub fn multiple_scattering(
     // Russian roulette's lowest survival probability: none for the baseline; with the guide
     // a path's throughput says little of what it will find (a guided direction towards the lit
     // shell has a small `f/p` and a bright future), so survival is never below RR_FLOOR_GUIDED.
-    let rr_floor = if guide.is_some() { RR_FLOOR_GUIDED } else { 0.0 };
+    // With the guide's roulette a path heading for bright light survives by its own account,
+    // so the floor can be lower (RR_FLOOR_ROULETTE).
+    let rr_floor = match guide {
+        Some(g) if g.roulette => RR_FLOOR_ROULETTE,
+        Some(_) => RR_FLOOR_GUIDED,
+        None => 0.0,
+    };
     // The guided collision's share on segment `d` (0 beyond the guided vertices).
     let distance_share = |d: u32| match guide {
         Some(g) if d <= g.max_depth => g.distance_fraction,
@@ -110,6 +119,7 @@ pub fn multiple_scattering(
         _ => 0,
     };
     let albedo = world.ground.albedo();
+    let mut i_pix: Option<f64> = None;
     let mut out = Layers::default();
     // f/p_hero and p_k/p_hero of the path so far.
     let mut beta = SampledSpectrum::splat(1.0);
@@ -170,7 +180,14 @@ pub fn multiple_scattering(
         let q = if depth == max_depth {
             0.0
         } else if depth >= 3 {
-            (beta / r.mean()).0.iter().fold(rr_floor, |a, &b| a.max(b)).min(1.0)
+            let thr = (beta / r.mean()).0.iter().fold(0.0f64, |a, &b| a.max(b));
+            // With the guide's roulette, at least the light it expects ahead along this
+            // segment relative to the pixel's.
+            let ahead = match (table, i_pix) {
+                (Some(t), Some(i)) if i > 0.0 => thr * t.radiance(world, ray.origin, ray.dir) / i,
+                _ => 0.0,
+            };
+            thr.max(ahead).max(rr_floor).min(1.0)
         } else {
             1.0
         };
@@ -212,6 +229,19 @@ pub fn multiple_scattering(
             }
             _ => a_d,
         };
+        // The guide's estimate of the pixel, for its roulette: the light along the camera ray,
+        // plus the ground's where the ray ends on it.
+        if depth == 1
+            && let Some(t) = table
+            && guide.is_some_and(|g| g.roulette)
+        {
+            let mut i = t.radiance(world, ray.origin, ray.dir);
+            if iv.hits_ground && albedo > 0.0 {
+                let tr = tau_full.map_or(1.0, |tau| (-tau.mean()).exp());
+                i += tr * albedo * t.ground_radiance(world, ray.at(iv.t1));
+            }
+            i_pix = Some(i);
+        }
         // Next-event estimation of a light along this segment.
         if let Some(n) = segment_nee(world, sampler, &ray, iv, ps, omega_u, u_nee, full.as_ref(), fine) {
             let competing = if light_mis { q } else { 0.0 };

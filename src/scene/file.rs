@@ -364,6 +364,10 @@ pub struct RenderSection {
     /// `guide_max_depth` segments from the guide's importance along the segment instead of by
     /// free flight (in [0, 1); 0 is free flight alone).
     pub guide_distance_fraction: f64,
+    /// `"guided"`, `"twilight"`: Russian roulette lets a path survive at least in proportion to
+    /// the light the guide expects ahead of it, relative to the guide's estimate of the pixel
+    /// (a dim path heading for bright light is kept); `false` is the throughput alone.
+    pub guide_roulette: bool,
 }
 impl Default for RenderSection {
     fn default() -> Self {
@@ -380,6 +384,7 @@ impl Default for RenderSection {
             guide_product_nee: true,
             guide_orders: 3,
             guide_distance_fraction: 0.7,
+            guide_roulette: true,
             sampler: DistanceSamplerKind::ShadowAware,
             mis: HeroMis::Balance,
             wavelength_nm: None,

@@ -294,6 +294,7 @@ impl Scene {
                         max_depth: rs.guide_max_depth,
                         product_nee: rs.guide_product_nee,
                         distance_fraction: rs.guide_distance_fraction,
+                        roulette: rs.guide_roulette,
                         table: guide_for(rs, guide_world_key(&file, world.lights().len()), reuse),
                     }),
                 },
@@ -378,6 +379,7 @@ impl Scene {
         f.render.guide_product_nee = d.guide_product_nee;
         f.render.guide_orders = d.guide_orders;
         f.render.guide_distance_fraction = d.guide_distance_fraction;
+        f.render.guide_roulette = d.guide_roulette;
         f.render.sampler = DistanceSamplerKind::ShadowAware;
         f.render.spp = 1;
         f.render.seed = 0;

@@ -99,6 +99,7 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
                 g.table.orders,
                 g.distance_fraction,
                 g.product_nee,
+                g.roulette,
             )
         }),
         Integrator::Single(_) => panic!("single"),
@@ -111,6 +112,7 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
         "render.guide_orders=2",
         "render.guide_distance_fraction=0.25",
         "render.guide_product_nee=false",
+        "render.guide_roulette=false",
         small,
     ])
     .unwrap();
@@ -120,12 +122,15 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
         cosines: 8,
         azimuths: 3,
     };
-    assert_eq!((guide(&g), star(&g)), (Some((0.6, 5, res, 2, 0.25, false)), None));
+    assert_eq!(
+        (guide(&g), star(&g)),
+        (Some((0.6, 5, res, 2, 0.25, false, false)), None)
+    );
     let t = multiple(&["render.ms_estimator=twilight", small]).unwrap();
     assert_eq!(
         (guide(&t), star(&t)),
         (
-            Some((0.6, 32, res, 3, 0.7, true)),
+            Some((0.6, 32, res, 3, 0.7, true, true)),
             Some(StarLobe { fraction: 0.3, g: 0.9 })
         )
     );
