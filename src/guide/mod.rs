@@ -109,6 +109,14 @@ impl CellDistribution {
     }
 }
 
+/// Which of a light's direction distributions: the medium vertices' (every node) or the
+/// ground bounce's (the lowest nodes).
+#[derive(Clone, Copy, Debug)]
+enum Directions {
+    Medium,
+    Ground,
+}
+
 /// One light's table (its axis is the light's centre direction).
 #[derive(Clone, Debug)]
 struct LightGuide {
@@ -379,7 +387,8 @@ impl RadianceGuide {
             }
             lg.density = density;
             // The cells' probabilities are their weights up to a factor, which push_node
-            // divides out.
+            // divides out; their totals become 1, so the corrupted guide's radiance (its
+            // roulette's scale) is as wrong as its shapes.
             for (from, to, upward) in [
                 (&l.directions, &mut lg.directions, false),
                 (&l.ground, &mut lg.ground, true),
@@ -745,28 +754,35 @@ impl RadianceGuide {
     /// Draws a direction at `x` from two uniform numbers (a light by `world`'s pmf, a node by
     /// its blending weight, a `μ` cell, a `φ` cell and sign, a point in the cell).
     pub fn sample(&self, world: &World, x: DVec3, u: [f64; 2]) -> DVec3 {
-        let (li, _, u0) = world.select_light(u[0]);
-        let lg = &self.lights[li];
-        let (nodes, w, frame) = self.neighbours(x, axis_of(world, li, lg));
-        let (n, u0) = pick(&w, u0);
-        let dir = self.sample_cells(&lg.directions, nodes[n], &frame, [u0, u[1]]);
+        let dir = self.sample_from(Directions::Medium, world, x, u);
         debug_assert!(dir.is_finite(), "non-finite guided direction at {x:?}");
         dir
     }
 
     /// The density (sr⁻¹) with which [`RadianceGuide::sample`] draws `dir` at `x`.
     pub fn pdf(&self, world: &World, x: DVec3, dir: DVec3) -> f64 {
-        let mut p = 0.0;
-        for (li, lg) in self.lights.iter().enumerate() {
-            let (nodes, w, frame) = self.neighbours(x, axis_of(world, li, lg));
-            p += world.light_pmf(li) * self.cells_pdf(&lg.directions, &nodes, &w, &frame, dir);
-        }
-        p
+        self.pdf_of(Directions::Medium, world, x, dir)
     }
 
-    /// The table's radiance arriving at `x` from `dir` (summed over the lanes and the lights;
-    /// bilinear in the nodes, constant in the cell): the light a path heading along `dir` from
-    /// `x` can expect to find, for Russian roulette.
+    /// Draws the direction of a bounce off the ground at `x` (on the ground) from two uniform
+    /// numbers, in proportion to the light the table gives a horizontal surface there from
+    /// each cell (`L μ`; the lowest nodes, by the star angle's blending weight). Directions
+    /// below the horizon have density 0.
+    pub fn sample_ground(&self, world: &World, x: DVec3, u: [f64; 2]) -> DVec3 {
+        let dir = self.sample_from(Directions::Ground, world, x, u);
+        debug_assert!(dir.is_finite(), "non-finite guided bounce at {x:?}");
+        dir
+    }
+
+    /// The density (sr⁻¹) with which [`RadianceGuide::sample_ground`] draws `dir` at `x`.
+    pub fn pdf_ground(&self, world: &World, x: DVec3, dir: DVec3) -> f64 {
+        self.pdf_of(Directions::Ground, world, x, dir)
+    }
+
+    /// The table's radiance arriving at `x` from `dir` (summed over the lanes; the lights mixed
+    /// by their pmf, as in [`RadianceGuide::ground_radiance`], so that the two add up; bilinear
+    /// in the nodes, constant in the cell): the light a path heading along `dir` from `x` can
+    /// expect to find, for Russian roulette.
     pub fn radiance(&self, world: &World, x: DVec3, dir: DVec3) -> f64 {
         let res = self.res;
         let mut l = 0.0;
@@ -777,33 +793,45 @@ impl RadianceGuide {
             let omega = self.cell_solid_angle(cell / res.azimuths);
             for (&n, &wn) in nodes.iter().zip(&w) {
                 if wn > 0.0 {
-                    l += wn * d.prob[n * res.cosines * res.azimuths + cell] * d.total[n] / omega;
+                    l += world.light_pmf(li) * wn * d.prob[n * res.cosines * res.azimuths + cell] * d.total[n] / omega;
                 }
             }
         }
         l
     }
 
-    /// Draws the direction of a bounce off the ground at `x` (on the ground) from two uniform
-    /// numbers, in proportion to the light the table gives a horizontal surface there from
-    /// each cell (`L μ`; the lowest nodes, by the star angle's blending weight). Directions
-    /// below the horizon have density 0.
-    pub fn sample_ground(&self, world: &World, x: DVec3, u: [f64; 2]) -> DVec3 {
-        let (li, _, u0) = world.select_light(u[0]);
-        let lg = &self.lights[li];
-        let (nodes, w, frame) = self.ground_neighbours(x, axis_of(world, li, lg));
-        let (n, u0) = pick(&w, u0);
-        let dir = self.sample_cells(&lg.ground, nodes[n], &frame, [u0, u[1]]);
-        debug_assert!(dir.is_finite(), "non-finite guided bounce at {x:?}");
-        dir
+    /// One light's distribution of the kind `which` and the nodes around `x` that blend it
+    /// (indices into it, weights, `x`'s local frame).
+    #[inline]
+    fn distribution<'a>(
+        &self,
+        which: Directions,
+        lg: &'a LightGuide,
+        x: DVec3,
+        axis: DVec3,
+    ) -> (&'a CellDistribution, ([usize; 4], [f64; 4], Frame)) {
+        match which {
+            Directions::Medium => (&lg.directions, self.neighbours(x, axis)),
+            Directions::Ground => (&lg.ground, self.ground_neighbours(x, axis)),
+        }
     }
 
-    /// The density (sr⁻¹) with which [`RadianceGuide::sample_ground`] draws `dir` at `x`.
-    pub fn pdf_ground(&self, world: &World, x: DVec3, dir: DVec3) -> f64 {
+    /// A direction from the distributions of kind `which` at `x`: a light by `world`'s pmf, a
+    /// node by its blending weight, then a cell and a point in it.
+    fn sample_from(&self, which: Directions, world: &World, x: DVec3, u: [f64; 2]) -> DVec3 {
+        let (li, _, u0) = world.select_light(u[0]);
+        let lg = &self.lights[li];
+        let (cells, (nodes, w, frame)) = self.distribution(which, lg, x, axis_of(world, li, lg));
+        let (n, u0) = pick(&w, u0);
+        self.sample_cells(cells, nodes[n], &frame, [u0, u[1]])
+    }
+
+    /// The density (sr⁻¹) with which [`RadianceGuide::sample_from`] draws `dir` at `x`.
+    fn pdf_of(&self, which: Directions, world: &World, x: DVec3, dir: DVec3) -> f64 {
         let mut p = 0.0;
         for (li, lg) in self.lights.iter().enumerate() {
-            let (nodes, w, frame) = self.ground_neighbours(x, axis_of(world, li, lg));
-            p += world.light_pmf(li) * self.cells_pdf(&lg.ground, &nodes, &w, &frame, dir);
+            let (cells, (nodes, w, frame)) = self.distribution(which, lg, x, axis_of(world, li, lg));
+            p += world.light_pmf(li) * self.cells_pdf(cells, &nodes, &w, &frame, dir);
         }
         p
     }

@@ -105,7 +105,8 @@ pub struct MultipleScattering {
 /// `q(ω) = (1 − α_s − α_g)·p_phase,mix + α_s·p_lobe + α_g·p_guide(x, ω)`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Guided {
-    /// Probability α_g of drawing from the guide (with the lobe's, below 1).
+    /// Probability α_g of drawing from the guide (with the lobe's, below 1); also the guided
+    /// share of the ground's bounce (against the cosine).
     pub fraction: f64,
     /// The guide takes part at the first `max_depth` scattering vertices of a path (≥ 1);
     /// deeper ones draw from the phase function (and lobe) alone. A mixture weight

@@ -187,7 +187,14 @@ pub fn multiple_scattering(
                 (Some(t), Some(i)) if i > 0.0 => thr * t.radiance(world, ray.origin, ray.dir) / i,
                 _ => 0.0,
             };
-            thr.max(ahead).max(rr_floor).min(1.0)
+            // The roulette's lower floor only where the guide's estimate of the pixel gives
+            // `ahead` a meaning; else the plain guided one (the baseline has none).
+            let floor = match (guide, i_pix) {
+                (Some(_), Some(i)) if i > 0.0 => rr_floor,
+                (Some(_), _) => RR_FLOOR_GUIDED,
+                (None, _) => rr_floor,
+            };
+            thr.max(ahead).max(floor).min(1.0)
         } else {
             1.0
         };
@@ -235,7 +242,8 @@ pub fn multiple_scattering(
             && let Some(t) = table
             && guide.is_some_and(|g| g.roulette)
         {
-            let mut i = t.radiance(world, ray.origin, ray.dir);
+            // Where the ray enters the air (a camera in orbit sits above the table's nodes).
+            let mut i = t.radiance(world, ray.at(iv.t0), ray.dir);
             if iv.hits_ground && albedo > 0.0 {
                 let tr = tau_full.map_or(1.0, |tau| (-tau.mean()).exp());
                 i += tr * albedo * t.ground_radiance(world, ray.at(iv.t1));
@@ -373,7 +381,8 @@ pub fn multiple_scattering(
                 ray = Ray::new(x, dir);
             }
             None if iv.hits_ground => {
-                // The ground: NEE of a light, then a cosine-distributed bounce.
+                // The ground: NEE of a light, then the bounce (cosine-distributed, or mixed with
+                // the guide's below).
                 if !survives || albedo <= 0.0 {
                     break;
                 }
