@@ -44,8 +44,9 @@ use std::f64::consts::PI;
 
 /// Russian roulette's lowest survival probability on guided paths (see `multiple_scattering`).
 pub const RR_FLOOR_GUIDED: f64 = 0.2;
-/// The same floor with the guide's roulette ([`super::Guided::roulette`]), which keeps a path
-/// that heads for bright light whatever its throughput.
+/// The same floor with the guide's roulette ([`super::Guided::roulette`], where its estimate of
+/// the pixel is positive), which keeps a path that heads for bright light whatever its
+/// throughput.
 pub const RR_FLOOR_ROULETTE: f64 = 0.1;
 
 /// The previous medium vertex, for the MIS weight of a phase-sampled ray that reaches a light.
@@ -100,13 +101,7 @@ pub fn multiple_scattering(
     // Russian roulette's lowest survival probability: none for the baseline; with the guide
     // a path's throughput says little of what it will find (a guided direction towards the lit
     // shell has a small `f/p` and a bright future), so survival is never below RR_FLOOR_GUIDED.
-    // With the guide's roulette a path heading for bright light survives by its own account,
-    // so the floor can be lower (RR_FLOOR_ROULETTE).
-    let rr_floor = match guide {
-        Some(g) if g.roulette => RR_FLOOR_ROULETTE,
-        Some(_) => RR_FLOOR_GUIDED,
-        None => 0.0,
-    };
+    let rr_floor = if guide.is_some() { RR_FLOOR_GUIDED } else { 0.0 };
     // The guided collision's share on segment `d` (0 beyond the guided vertices).
     let distance_share = |d: u32| match guide {
         Some(g) if d <= g.max_depth => g.distance_fraction,
@@ -181,18 +176,12 @@ pub fn multiple_scattering(
             0.0
         } else if depth >= 3 {
             let thr = (beta / r.mean()).0.iter().fold(0.0f64, |a, &b| a.max(b));
-            // With the guide's roulette, at least the light it expects ahead along this
-            // segment relative to the pixel's.
-            let ahead = match (table, i_pix) {
-                (Some(t), Some(i)) if i > 0.0 => thr * t.radiance(world, ray.origin, ray.dir) / i,
-                _ => 0.0,
-            };
-            // The roulette's lower floor only where the guide's estimate of the pixel gives
-            // `ahead` a meaning; else the plain guided one (the baseline has none).
-            let floor = match (guide, i_pix) {
-                (Some(_), Some(i)) if i > 0.0 => rr_floor,
-                (Some(_), _) => RR_FLOOR_GUIDED,
-                (None, _) => rr_floor,
+            // With the guide's roulette (where its estimate of the pixel is positive), at least
+            // the light it expects ahead along this segment relative to the pixel's, and the
+            // lower floor: a path heading for bright light survives by its own account.
+            let (ahead, floor) = match (table, i_pix) {
+                (Some(t), Some(i)) if i > 0.0 => (thr * t.radiance(world, ray.origin, ray.dir) / i, RR_FLOOR_ROULETTE),
+                _ => (0.0, rr_floor),
             };
             thr.max(ahead).max(floor).min(1.0)
         } else {
@@ -405,6 +394,7 @@ pub fn multiple_scattering(
                 // The bounce: cosine-distributed, or (share α_g, at a guided vertex) from the
                 // guide's light on a horizontal surface, one-sample MIS of the two
                 // (`cos/π / ((1 − α_g) cos/π + α_g p_g)`; the same for every wavelength).
+                let cosine = |u: [f64; 2]| Frame::from_z(n).to_world(cosine_hemisphere(u)).normalize();
                 let dir = match mixture.guide {
                     Some((table, a_g)) if a_g > 0.0 => {
                         let dir = if u_bounce[0] < a_g {
@@ -412,9 +402,7 @@ pub fn multiple_scattering(
                             table.sample_ground(world, x, [u0, u_bounce[1]])
                         } else {
                             let u0 = ((u_bounce[0] - a_g) / (1.0 - a_g)).clamp(0.0, 1.0 - f64::EPSILON);
-                            Frame::from_z(n)
-                                .to_world(cosine_hemisphere([u0, u_bounce[1]]))
-                                .normalize()
+                            cosine([u0, u_bounce[1]])
                         };
                         let cos = dir.dot(n);
                         if !(cos > 0.0) {
@@ -426,7 +414,7 @@ pub fn multiple_scattering(
                     }
                     _ => {
                         beta *= albedo;
-                        Frame::from_z(n).to_world(cosine_hemisphere(u_bounce)).normalize()
+                        cosine(u_bounce)
                     }
                 };
                 ray = Ray::new(x, dir);
