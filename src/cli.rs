@@ -345,6 +345,11 @@ pub struct CompareArgs {
     /// instead of distance samplers; the scene's integrator must be multiple.
     #[arg(long)]
     pub estimators: Option<String>,
+    /// A named variant of the scene as a technique of its own, for an ablation:
+    /// `NAME:KEY=VALUE[;KEY=VALUE…]`, e.g. `df97:render.guide_distance_fraction=0.97`
+    /// (repeatable; compared after the samplers, or after those of --estimators).
+    #[arg(long)]
+    pub variant: Vec<String>,
     /// Output directory (created if missing).
     #[arg(long, default_value = "compare")]
     pub out: PathBuf,

@@ -434,7 +434,7 @@ fn run_converge(a: ConvergeArgs) -> Result<(), dusk::CliError> {
 fn run_compare(a: CompareArgs) -> Result<(), dusk::CliError> {
     use dusk::study::compare::Technique;
     let (scene, samplers) = study_setup(&a.study)?;
-    let techniques: Vec<Technique> = match &a.estimators {
+    let mut techniques: Vec<Technique> = match &a.estimators {
         None => samplers.into_iter().map(Technique::Sampler).collect(),
         Some(list) => {
             if scene.integrator.kind() != dusk::integrator::IntegratorKind::Multiple {
@@ -453,6 +453,16 @@ fn run_compare(a: CompareArgs) -> Result<(), dusk::CliError> {
             out
         }
     };
+    for spec in &a.variant {
+        let v = Technique::parse_variant(spec, &scene).map_err(dusk::CliError::input)?;
+        if techniques.iter().any(|t| t.name() == v.name()) {
+            return Err(dusk::CliError::input(format!(
+                "--variant: the name {:?} is taken by another technique of this comparison",
+                v.name()
+            )));
+        }
+        techniques.push(v);
+    }
     prepare_dir(&a.out)?;
     let entries = dusk::study::compare::compare(&scene, &techniques, a.seconds, &a.out, a.study.reference.as_deref())
         .map_err(dusk::CliError::failure)?;

@@ -115,3 +115,61 @@ fn compare_writes_panels_and_one_exr_per_technique() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("warp"));
 }
+
+/// A `--variant` is a technique of its own with its overrides: here the star 30° below the
+/// horizon, whose near-black image is far from the reference (MAE 20× the sampler's, asserted 5×; the
+/// overrides not reaching the render would give the same MAE); bad variants are refused, naming
+/// what is wrong, before anything is written.
+#[test]
+fn compare_renders_a_variant_with_its_overrides() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cmp");
+    let args = |variant: &str| {
+        vec![
+            "compare".to_string(),
+            "scenes/fig5.toml".into(),
+            "--width".into(),
+            "12".into(),
+            "--height".into(),
+            "12".into(),
+            "--seconds".into(),
+            "0.3".into(),
+            "--samplers".into(),
+            "shadow-aware".into(),
+            "--variant".into(),
+            variant.into(),
+            "--out".into(),
+            out.to_str().unwrap().into(),
+        ]
+    };
+    let run = |variant: &str| dusk(&args(variant).iter().map(String::as_str).collect::<Vec<_>>());
+    let o = run("night:star.elevation_deg=-30");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("night.exr").exists() && out.join("shadow-aware.exr").exists());
+    let entries: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
+    let mae = |name: &str| {
+        entries
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|e| e["technique"] == name)
+            .unwrap()["mae"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(mae("night") > 5.0 * mae("shadow-aware"), "{entries}");
+    std::fs::remove_dir_all(&out).unwrap();
+    for (variant, says) in [
+        ("x:star.elevation_deg=200", "star.elevation_deg"),
+        ("a b:render.spp=2", "a b"),
+        ("shadow-aware:render.spp=2", "taken"),
+        ("plain", "NAME:KEY=VALUE"),
+    ] {
+        let o = run(variant);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{variant}: {err}");
+        assert!(err.contains(says), "{variant}: {err}");
+        assert!(!out.exists(), "{variant}: output written");
+    }
+}

@@ -108,6 +108,10 @@ pub struct Guided {
     /// Probability α_g of drawing from the guide (with the lobe's, below 1); also the guided
     /// share of the ground's bounce (against the cosine).
     pub fraction: f64,
+    /// The guide's share at a medium vertex where the air scatters broadly (Rayleigh), blended
+    /// with `fraction` by the broad part of the scattering there
+    /// ([`multiple::BroadAir`]); with `fraction` 0 the guide takes no share anywhere.
+    pub fraction_broad: f64,
     /// The guide takes part at the first `max_depth` scattering vertices of a path (≥ 1);
     /// deeper ones draw from the phase function (and lobe) alone. A mixture weight
     /// `f/q ≤ f/((1 − α_g) p)` compounds along a path that keeps leaving the guide's lobe, which

@@ -348,6 +348,11 @@ pub struct RenderSection {
     /// `"guided"`, `"twilight"`: probability of drawing from the radiance guide (in [0, 1);
     /// with the lobe's share under `"twilight"`, below 1).
     pub guide_fraction: f64,
+    /// `"guided"`: the guide's share where the air scatters broadly (Rayleigh alone; in [0, 1)),
+    /// blended with `guide_fraction` by the broad part of the scattering at the vertex (each
+    /// constituent weighted by `1 − |⟨μ⟩|`); with `guide_fraction = 0` no direction is guided.
+    /// (`"twilight"`, whose lobe takes a share as well, keeps `guide_fraction` everywhere.)
+    pub guide_fraction_broad: f64,
     /// `"guided"`, `"twilight"`: the guide's grid `[altitudes, star angles, cosines,
     /// azimuths]` (2–128 each, cosines even; see `guide::GuideResolution`).
     pub guide_resolution: [u32; 4],
@@ -379,6 +384,7 @@ impl Default for RenderSection {
             star_directed_fraction: 0.3,
             star_directed_g: 0.9,
             guide_fraction: 0.6,
+            guide_fraction_broad: 0.9,
             guide_resolution: [16, 48, 32, 12],
             guide_max_depth: 32,
             guide_product_nee: true,
@@ -745,6 +751,12 @@ impl SceneFile {
             (0.0..1.0).contains(&r.guide_fraction),
             "render.guide_fraction",
             r.guide_fraction,
+            "must be in [0, 1)",
+        )?;
+        check(
+            (0.0..1.0).contains(&r.guide_fraction_broad),
+            "render.guide_fraction_broad",
+            r.guide_fraction_broad,
             "must be in [0, 1)",
         )?;
         if r.ms_estimator == MsEstimator::Twilight {

@@ -291,6 +291,10 @@ impl Scene {
                     MsEstimator::Baseline | MsEstimator::StarDirected => None,
                     MsEstimator::Guided | MsEstimator::Twilight => Some(Guided {
                         fraction: rs.guide_fraction,
+                        fraction_broad: match rs.ms_estimator {
+                            MsEstimator::Twilight => rs.guide_fraction,
+                            _ => rs.guide_fraction_broad,
+                        },
                         max_depth: rs.guide_max_depth,
                         product_nee: rs.guide_product_nee,
                         distance_fraction: rs.guide_distance_fraction,
@@ -374,6 +378,7 @@ impl Scene {
         f.render.star_directed_fraction = d.star_directed_fraction;
         f.render.star_directed_g = d.star_directed_g;
         f.render.guide_fraction = d.guide_fraction;
+        f.render.guide_fraction_broad = d.guide_fraction_broad;
         f.render.guide_resolution = d.guide_resolution;
         f.render.guide_max_depth = d.guide_max_depth;
         f.render.guide_product_nee = d.guide_product_nee;

@@ -100,6 +100,7 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
                 g.distance_fraction,
                 g.product_nee,
                 g.roulette,
+                g.fraction_broad,
             )
         }),
         Integrator::Single(_) => panic!("single"),
@@ -113,6 +114,7 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
         "render.guide_distance_fraction=0.25",
         "render.guide_product_nee=false",
         "render.guide_roulette=false",
+        "render.guide_fraction_broad=0.75",
         small,
     ])
     .unwrap();
@@ -124,13 +126,14 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
     };
     assert_eq!(
         (guide(&g), star(&g)),
-        (Some((0.6, 5, res, 2, 0.25, false, false)), None)
+        (Some((0.6, 5, res, 2, 0.25, false, false, 0.75)), None)
     );
     let t = multiple(&["render.ms_estimator=twilight", small]).unwrap();
     assert_eq!(
         (guide(&t), star(&t)),
         (
-            Some((0.6, 32, res, 3, 0.7, true, true)),
+            // The twilight mixture keeps the guide's share everywhere (its lobe takes one too).
+            Some((0.6, 32, res, 3, 0.7, true, true, 0.6)),
             Some(StarLobe { fraction: 0.3, g: 0.9 })
         )
     );
@@ -165,6 +168,11 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
     assert!(!same(&g, &two));
     for (set, key, allowed) in [
         ("render.guide_fraction=1.0", "render.guide_fraction", "[0, 1)"),
+        (
+            "render.guide_fraction_broad=1.0",
+            "render.guide_fraction_broad",
+            "[0, 1)",
+        ),
         (
             "render.guide_resolution=[1, 6, 8, 3]",
             "render.guide_resolution",
