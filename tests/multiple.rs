@@ -377,3 +377,91 @@ fn a_wrong_guide_changes_the_variance_not_the_mean() {
         assert!(t.abs() < 4.0 && resolution <= 0.12, "{msg}");
     }
 }
+
+/// The guided estimators stay unbiased with two lights, where the guide weighs its lights'
+/// tables by their irradiance, draws a direction's light by its share of the table's light at
+/// the vertex, and picks each segment's NEE light half by the table's light along the segment
+/// (the escape into a disk weighted with that segment's pmf): fig8 at dusk with a second star
+/// 10° up on the other side, 1 % of the Sun and 5° in radius (so that phase-sampled escapes
+/// into its disk carry a share of the light), against the baseline (different seeds, Welch's
+/// t-test, 4σ of the difference at most 3 % of the value) towards the twilight star, in the
+/// sky between them, towards the second star and at the ground; and two large stars through
+/// forward-peaked scattering, where escapes into their disks matter (4σ at most 1.5 %).
+#[test]
+fn guided_agrees_with_the_baseline_under_two_lights() {
+    let text = std::fs::read_to_string("scenes/fig8.toml").unwrap()
+        + "\n[[light]]\nkind = \"star\"\nelevation_deg = 10.0\nazimuth_deg = 180.0\n\
+           angular_radius_deg = 5.0\nirradiance_scale = 0.01\n";
+    // View elevation and azimuth, the technique and its paths, the baseline's paths (whose
+    // heavy tail towards the twilight star needs ten times as many as its error suggests).
+    let lines: [(f64, f64, &str, u64, u64); 4] = [
+        (5.0, 0.0, "guided", 200_000, 1_200_000),
+        (10.0, 90.0, "twilight", 150_000, 300_000),
+        (20.0, 180.0, "guided", 100_000, 100_000),
+        (-20.0, 180.0, "guided", 100_000, 150_000),
+    ];
+    let mut failures = Vec::new();
+    for (k, &(el, az, est, n, n_base)) in lines.iter().enumerate() {
+        let scene = |seed: usize, est: &str| {
+            let o = [
+                format!("render.seed={seed}"),
+                format!("render.ms_estimator={est}"),
+                "render.guide_resolution=[10, 24, 16, 8]".to_string(),
+            ];
+            Scene::from_str("two-lights.toml", &text, &o).unwrap()
+        };
+        let base = probe(&scene(700 + k, "baseline"), el, az, 550.0, n_base);
+        let g = probe(&scene(800 + k, est), el, az, 550.0, n);
+        let t = welch(&g, &base);
+        let resolution = 4.0 * (g.stderr.powi(2) + base.stderr.powi(2)).sqrt() / base.radiance;
+        let msg = format!(
+            "two lights, view ({el}°, {az}°): {est} {:.4e} ± {:.1e}, baseline {:.4e} ± {:.1e} (t = {t:.2}, 4σ {:.1} %)",
+            g.radiance,
+            g.stderr,
+            base.radiance,
+            base.stderr,
+            100.0 * resolution
+        );
+        println!("{msg}");
+        if t.abs() >= 4.0 || !(base.radiance > 0.0 && resolution <= 0.03) {
+            failures.push(msg);
+        }
+    }
+    // Two stars of 10° radius seen through forward-peaked scattering (fig9's slab, g = 0.9,
+    // free-flight NEE, two events), where the phase-sampled escapes into the disks carry a
+    // share of the light: an escape weighted with the world's pmf instead of its segment's
+    // moved the guided estimate by 2.9 %.
+    let text = std::fs::read_to_string("scenes/fig9.toml").unwrap()
+        + "\n[[light]]\nkind = \"star\"\nelevation_deg = 20.0\nazimuth_deg = 150.0\n\
+           angular_radius_deg = 10.0\n";
+    let scene = |seed: usize, est: &str| {
+        let o = [
+            "star.angular_radius_deg=10".to_string(),
+            "star.elevation_deg=30".to_string(),
+            r#"atmosphere.constituent.0.phase={type="henyey-greenstein",g=0.9}"#.to_string(),
+            "render.sampler=free-flight".to_string(),
+            "render.max_depth=2".to_string(),
+            format!("render.seed={seed}"),
+            format!("render.ms_estimator={est}"),
+            "render.guide_resolution=[10, 24, 16, 8]".to_string(),
+        ];
+        Scene::from_str("two-disks.toml", &text, &o).unwrap()
+    };
+    let base = probe(&scene(710, "baseline"), 20.0, 10.0, 550.0, 4_000_000);
+    let g = probe(&scene(810, "guided"), 20.0, 10.0, 550.0, 1_000_000);
+    let t = welch(&g, &base);
+    let resolution = 4.0 * (g.stderr.powi(2) + base.stderr.powi(2)).sqrt() / base.radiance;
+    let msg = format!(
+        "two disks, view (20°, 10°): guided {:.4e} ± {:.1e}, baseline {:.4e} ± {:.1e} (t = {t:.2}, 4σ {:.1} %)",
+        g.radiance,
+        g.stderr,
+        base.radiance,
+        base.stderr,
+        100.0 * resolution
+    );
+    println!("{msg}");
+    if t.abs() >= 4.0 || !(base.radiance > 0.0 && resolution <= 0.015) {
+        failures.push(msg);
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}

@@ -38,11 +38,12 @@
 
 use crate::atmosphere::{Coefficients, MAX_CONSTITUENTS};
 use crate::distance::shadow::lit_intervals;
+use crate::light::MAX_LIGHTS;
 use crate::math::float::opacity;
 use crate::math::frame::Frame;
 use crate::math::{DVec3, Ray};
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
-use crate::world::World;
+use crate::world::{LightSelection, World};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -121,6 +122,9 @@ enum Directions {
 #[derive(Clone, Debug)]
 struct LightGuide {
     axis: DVec3,
+    /// The light's irradiance over the lights' sum (means over the guide's wavelengths; 1 for
+    /// one light): the tables are per unit irradiance, and this weighs them against each other.
+    scale: f64,
     /// Per node `(altitude, star angle)`: directions in proportion to the table's radiance
     /// (`L Ω` per cell), for the medium's vertices.
     directions: CellDistribution,
@@ -279,8 +283,19 @@ impl RadianceGuide {
             lit: false,
         };
         let phase = guide.phase_matrices(world, wavelengths_nm);
+        let irradiance: Vec<f64> = world
+            .lights()
+            .iter()
+            .map(|l| wavelengths_nm.iter().map(|&w| l.irradiance(w)).sum::<f64>() / 4.0)
+            .collect();
+        let irradiance_sum: f64 = irradiance.iter().sum();
         let mut lit = false;
-        for light in world.lights() {
+        for (li, light) in world.lights().iter().enumerate() {
+            let scale = if irradiance_sum > 0.0 && irradiance_sum.is_finite() {
+                irradiance[li] / irradiance_sum
+            } else {
+                1.0 / irradiance.len() as f64
+            };
             let axis = light.direction();
             let nodes: Vec<(usize, usize)> = (0..res.altitudes)
                 .flat_map(|i| (0..res.star_angles).map(move |j| (i, j)))
@@ -318,6 +333,7 @@ impl RadianceGuide {
                 .collect();
             let mut lg = LightGuide {
                 axis,
+                scale,
                 ground_irradiance,
                 density: density_of(&tables),
                 directions: CellDistribution::default(),
@@ -376,6 +392,7 @@ impl RadianceGuide {
             }
             let mut lg = LightGuide {
                 axis: l.axis,
+                scale: l.scale,
                 ground_irradiance,
                 density: l.density.clone(),
                 directions: CellDistribution::default(),
@@ -614,7 +631,7 @@ impl RadianceGuide {
                 .lights
                 .iter()
                 .enumerate()
-                .map(|(li, lg)| world.light_pmf(li) * self.lookup(&lg.density, y, axis_of(world, li, lg), ray.dir))
+                .map(|(li, lg)| lg.scale * self.lookup(&lg.density, y, axis_of(world, li, lg), ray.dir))
                 .sum();
             let v = sigma_t * (-tau).exp() * g;
             out.v[e] = if v.is_finite() && v > 0.0 { v } else { 0.0 };
@@ -661,7 +678,7 @@ impl RadianceGuide {
             .enumerate()
             .map(|(li, lg)| {
                 let (j0, w) = self.star_angle_cell(up, axis_of(world, li, lg));
-                world.light_pmf(li) * ((1.0 - w) * lg.ground_irradiance[j0] + w * lg.ground_irradiance[j0 + 1])
+                lg.scale * ((1.0 - w) * lg.ground_irradiance[j0] + w * lg.ground_irradiance[j0 + 1])
             })
             .sum();
         e / PI
@@ -779,25 +796,62 @@ impl RadianceGuide {
         self.pdf_of(Directions::Ground, world, x, dir)
     }
 
-    /// The table's radiance arriving at `x` from `dir` (summed over the lanes; the lights mixed
-    /// by their pmf, as in [`RadianceGuide::ground_radiance`], so that the two add up; bilinear
-    /// in the nodes, constant in the cell): the light a path heading along `dir` from `x` can
-    /// expect to find, for Russian roulette.
+    /// The table's radiance arriving at `x` from `dir` (summed over the lanes; the lights
+    /// weighed by their irradiance, as in [`RadianceGuide::ground_radiance`], so that the two
+    /// add up; bilinear in the nodes, constant in the cell): the light a path heading along
+    /// `dir` from `x` can expect to find, for Russian roulette.
     pub fn radiance(&self, world: &World, x: DVec3, dir: DVec3) -> f64 {
+        self.lights
+            .iter()
+            .enumerate()
+            .map(|(li, lg)| lg.scale * self.light_radiance(world, li, lg, x, dir))
+            .sum()
+    }
+
+    /// One light's table's radiance at `x` from `dir`, per unit irradiance.
+    fn light_radiance(&self, world: &World, li: usize, lg: &LightGuide, x: DVec3, dir: DVec3) -> f64 {
         let res = self.res;
+        let (nodes, w, frame) = self.neighbours(x, axis_of(world, li, lg));
+        let cell = self.cell_of(frame.to_local(dir));
+        let d = &lg.directions;
+        let omega = self.cell_solid_angle(cell / res.azimuths);
         let mut l = 0.0;
-        for (li, lg) in self.lights.iter().enumerate() {
-            let (nodes, w, frame) = self.neighbours(x, axis_of(world, li, lg));
-            let cell = self.cell_of(frame.to_local(dir));
-            let d = &lg.directions;
-            let omega = self.cell_solid_angle(cell / res.azimuths);
-            for (&n, &wn) in nodes.iter().zip(&w) {
-                if wn > 0.0 {
-                    l += world.light_pmf(li) * wn * d.prob[n * res.cosines * res.azimuths + cell] * d.total[n] / omega;
-                }
+        for (&n, &wn) in nodes.iter().zip(&w) {
+            if wn > 0.0 {
+                l += wn * d.prob[n * res.cosines * res.azimuths + cell] * d.total[n] / omega;
             }
         }
         l
+    }
+
+    /// A light-selection pmf for next-event estimation along a segment that leaves `x`
+    /// along `dir`: half in proportion to each light's share of the table's radiance from
+    /// `dir` (the light the segment's in-scattering holds, all orders of the table), half the
+    /// world's pmf (which knows the light that reaches the ground directly). The world's pmf
+    /// where the table holds no light from `dir`. Under a star deep below the horizon with a
+    /// Moon up, the world's pmf (single scattering at the zenith, and direct light) gives the
+    /// star a few per cent although its multiply scattered light is most of the sky.
+    pub fn nee_selection(&self, world: &World, x: DVec3, dir: DVec3) -> LightSelection {
+        let n = self.lights.len();
+        if n == 1 || n != world.lights().len() {
+            return *world.light_selection();
+        }
+        let mut w = [0.0; MAX_LIGHTS];
+        for (li, lg) in self.lights.iter().enumerate() {
+            w[li] = lg.scale * self.light_radiance(world, li, lg, x, dir);
+        }
+        let sum: f64 = w[..n].iter().sum();
+        if !(sum > 0.0 && sum.is_finite()) {
+            return *world.light_selection();
+        }
+        let p: [f64; MAX_LIGHTS] = std::array::from_fn(|i| {
+            if i < n {
+                0.5 * w[i] / sum + 0.5 * world.light_pmf(i)
+            } else {
+                0.0
+            }
+        });
+        LightSelection::from_weights(&p[..n])
     }
 
     /// One light's distribution of the kind `which` and the nodes around `x` that blend it
@@ -816,10 +870,37 @@ impl RadianceGuide {
         }
     }
 
-    /// A direction from the distributions of kind `which` at `x`: a light by `world`'s pmf, a
-    /// node by its blending weight, then a cell and a point in it.
+    /// Each light's share of the directions of kind `which` at `x`: its irradiance (`scale`)
+    /// times its table's light there (the blended nodes' totals: `∫ L dω`, or for the ground
+    /// `∫ L μ dω`), over the lights' sum — so that the mixture of the lights' distributions
+    /// follows their radiance together. The world's pmf where no light's table holds any.
+    fn light_shares(&self, which: Directions, world: &World, x: DVec3) -> [f64; MAX_LIGHTS] {
+        let mut w = [0.0; MAX_LIGHTS];
+        for (li, lg) in self.lights.iter().enumerate() {
+            let (cells, (nodes, wn, _)) = self.distribution(which, lg, x, axis_of(world, li, lg));
+            let t: f64 = nodes
+                .iter()
+                .zip(&wn)
+                .map(|(&n, &a)| if a > 0.0 { a * cells.total[n] } else { 0.0 })
+                .sum();
+            w[li] = lg.scale * t;
+        }
+        let sum: f64 = w.iter().sum();
+        if sum > 0.0 && sum.is_finite() {
+            w.map(|x| x / sum)
+        } else {
+            std::array::from_fn(|i| if i < self.lights.len() { world.light_pmf(i) } else { 0.0 })
+        }
+    }
+
+    /// A direction from the distributions of kind `which` at `x`: a light by its share there
+    /// ([`Self::light_shares`]), a node by its blending weight, then a cell and a point in it.
     fn sample_from(&self, which: Directions, world: &World, x: DVec3, u: [f64; 2]) -> DVec3 {
-        let (li, _, u0) = world.select_light(u[0]);
+        let (li, u0) = if self.lights.len() == 1 {
+            (0, u[0])
+        } else {
+            pick(&self.light_shares(which, world, x), u[0])
+        };
         let lg = &self.lights[li];
         let (cells, (nodes, w, frame)) = self.distribution(which, lg, x, axis_of(world, li, lg));
         let (n, u0) = pick(&w, u0);
@@ -828,10 +909,18 @@ impl RadianceGuide {
 
     /// The density (sr⁻¹) with which [`RadianceGuide::sample_from`] draws `dir` at `x`.
     fn pdf_of(&self, which: Directions, world: &World, x: DVec3, dir: DVec3) -> f64 {
+        if self.lights.len() == 1 {
+            let lg = &self.lights[0];
+            let (cells, (nodes, w, frame)) = self.distribution(which, lg, x, axis_of(world, 0, lg));
+            return self.cells_pdf(cells, &nodes, &w, &frame, dir);
+        }
+        let shares = self.light_shares(which, world, x);
         let mut p = 0.0;
         for (li, lg) in self.lights.iter().enumerate() {
-            let (cells, (nodes, w, frame)) = self.distribution(which, lg, x, axis_of(world, li, lg));
-            p += world.light_pmf(li) * self.cells_pdf(cells, &nodes, &w, &frame, dir);
+            if shares[li] > 0.0 {
+                let (cells, (nodes, w, frame)) = self.distribution(which, lg, x, axis_of(world, li, lg));
+                p += shares[li] * self.cells_pdf(cells, &nodes, &w, &frame, dir);
+            }
         }
         p
     }

@@ -395,3 +395,131 @@ fn guide_single_scattering_converges() {
         );
     }
 }
+
+/// fig8's scene text with the star `star`° up and a second, faint star (`[[light]]`, 10⁻⁶ of
+/// the Sun, about the full Moon's irradiance) 2° up on the other side: deep twilight under a
+/// rising Moon.
+fn two_lights(star: f64) -> Scene {
+    let text = std::fs::read_to_string("scenes/fig8.toml").unwrap()
+        + "\n[[light]]\nkind = \"star\"\nelevation_deg = 2.0\nazimuth_deg = 180.0\nirradiance_scale = 1e-6\n";
+    Scene::from_str("two-lights.toml", &text, &[format!("star.elevation_deg={star}")]).unwrap()
+}
+
+/// With two lights the guide weighs each light's table (per unit irradiance) by the light's
+/// irradiance: its radiance lookup (the roulette's estimate, and what the NEE's light
+/// selection follows) equals the irradiance-weighted sum of two guides built for each light
+/// alone, over the irradiances' sum, at points from the ground to 60 km and in directions all
+/// round (to 1e-9). The NEE's selection is half the lights' shares of that radiance, half the
+/// world's pmf: towards the rising second light at −10°, where the world's pmf (single
+/// scattering at the zenith and the direct light) gives the star under 10 %, the star's
+/// multiply scattered light is most of the sky and its selection rises above a third.
+#[test]
+fn two_lights_are_weighed_by_their_irradiance() {
+    let two = two_lights(-10.0);
+    let world = &two.world;
+    let alone = [fig8(-10.0), {
+        Scene::load(
+            Some(Path::new("scenes/fig8.toml")),
+            &["star.elevation_deg=2".to_string(), "star.azimuth_deg=180".to_string()],
+        )
+        .unwrap()
+    }];
+    let both = RadianceGuide::build_orders(world, [550.0; 4], SMALL, 1);
+    let guides = alone
+        .each_ref()
+        .map(|s| RadianceGuide::build_orders(&s.world, [550.0; 4], SMALL, 1));
+    let e: Vec<f64> = world.lights().iter().map(|l| l.irradiance(550.0)).collect();
+    assert!(e[1] / e[0] > 0.5e-6 && e[1] / e[0] < 2e-6, "{e:?}");
+    let mut st = Stream::new(9, 0, 1);
+    let mut checked = 0;
+    for &(h, ang) in &[(1.0, 0.0), (5_000.0, 0.3), (20_000.0, -0.05), (60_000.0, 0.01)] {
+        let x = point(world, h, ang);
+        for _ in 0..40 {
+            let [u0, u1] = st.uniform2();
+            let (z, phi) = (1.0 - 2.0 * u0, 2.0 * PI * u1);
+            let s = (1.0 - z * z).sqrt();
+            let dir = DVec3::new(s * phi.cos(), s * phi.sin(), z);
+            let parts = [0, 1].map(|l| guides[l].radiance(&alone[l].world, x, dir));
+            let want = (e[0] * parts[0] + e[1] * parts[1]) / (e[0] + e[1]);
+            let got = both.radiance(world, x, dir);
+            assert!(
+                (got - want).abs() <= 1e-9 * want.abs().max(1e-30),
+                "at {h} m, {dir:?}: {got:e} against {want:e} ({parts:?})"
+            );
+            checked += usize::from(parts[0] > 0.0 && parts[1] > 0.0);
+            let sel = both.nee_selection(world, x, dir);
+            if want > 0.0 {
+                let share = e[0] * parts[0] / (e[0] * parts[0] + e[1] * parts[1]);
+                let p0 = 0.5 * share + 0.5 * world.light_pmf(0);
+                assert!((sel.pmf(0) - p0).abs() < 1e-12 && (sel.pmf(0) + sel.pmf(1) - 1.0).abs() < 1e-12);
+            }
+        }
+    }
+    assert!(checked > 40, "only {checked} directions see both lights");
+    // From the ground, 30° up towards the second light.
+    let x = point(world, 1.0, 0.0);
+    let frame = local_frame(x.normalize(), world.lights()[0].direction());
+    let dir = frame.to_world(DVec3::new(-30f64.to_radians().cos(), 0.0, 30f64.to_radians().sin()));
+    let sel = both.nee_selection(world, x, dir);
+    assert!(
+        world.light_pmf(0) < 0.1 && sel.pmf(0) > 0.33,
+        "world's pmf {}, the guide's {}",
+        world.light_pmf(0),
+        sel.pmf(0)
+    );
+}
+
+/// With two lights the guide's direction samplers (the medium's and the ground's) draw a light
+/// by its share of the table's light at the point, then from its table: each fits its own
+/// density (chi-square) at the ground, 10 km and 40 km up (medium) and on the ground under the
+/// camera and 500 km towards the star (ground), at −10° under the rising second light; and the
+/// same samples reject the mixture by the world's pmf, which gives the twilight star a few per
+/// cent although its light is about half of the sky's there.
+#[test]
+fn two_lights_guide_samplers_pass_chi_square() {
+    let two = two_lights(-10.0);
+    let world = &two.world;
+    let guide = RadianceGuide::build(world, [550.0; 4], SMALL);
+    let cases = [
+        (Directions::Medium, 1.0, 0.0),
+        (Directions::Medium, 10_000.0, 0.0),
+        (Directions::Medium, 40_000.0, 0.05),
+        (Directions::Ground, 0.0, 0.0),
+        (Directions::Ground, 0.0, 500e3 / 6.371e6),
+    ];
+    let alpha = sidak_alpha(0.01, cases.len());
+    for (k, &(which, h, ang)) in cases.iter().enumerate() {
+        let x = point(world, h, ang);
+        let frame = local_frame(x.normalize(), world.lights()[0].direction());
+        let lower = if matches!(which, Directions::Ground) { 0.0 } else { -1.0 };
+        let chi2 = Chi2::new([lower, 1.0], [-PI, PI], 21, 15);
+        let mut st = Stream::new(10, k as u64, 17);
+        let samples: Vec<[f64; 2]> = (0..200_000)
+            .map(|_| {
+                let d = guide.sample_from(which, world, x, st.uniform2());
+                let l = frame.to_local(d);
+                [l.z.clamp(lower, 1.0), l.y.atan2(l.x)]
+            })
+            .collect();
+        let at = |c: f64, phi: f64| {
+            let s = (1.0 - c * c).max(0.0).sqrt();
+            frame.to_world(DVec3::new(s * phi.cos(), s * phi.sin(), c))
+        };
+        let own = |c: f64, phi: f64| guide.pdf_of(which, world, x, at(c, phi));
+        let name = format!("{which:?} at {h} m, {ang} rad");
+        chi2.assert_fits(&samples, own, alpha, &name);
+        let by_pmf = |c: f64, phi: f64| -> f64 {
+            (0..2)
+                .map(|li| {
+                    let lg = &guide.lights[li];
+                    let (cells, (nodes, w, fr)) = guide.distribution(which, lg, x, axis_of(world, li, lg));
+                    world.light_pmf(li) * guide.cells_pdf(cells, &nodes, &w, &fr, at(c, phi))
+                })
+                .sum()
+        };
+        assert!(
+            chi2.p_value(&samples, by_pmf) < 1e-6,
+            "{name}: as good as the world's pmf"
+        );
+    }
+}

@@ -39,7 +39,7 @@ use crate::math::{DVec3, Ray};
 use crate::phase::PhaseFunction;
 use crate::sampling::Stream;
 use crate::spectral::SampledSpectrum;
-use crate::world::World;
+use crate::world::{LightSelection, World};
 use std::f64::consts::PI;
 
 /// Russian roulette's lowest survival probability on guided paths (see `multiple_scattering`).
@@ -61,6 +61,8 @@ struct PhaseVertex {
     fine: bool,
     /// `q·p_ff,k(t)·p_phase,k(ω)` of the collision and direction, per wavelength.
     p_b: SampledSpectrum,
+    /// The light-selection pmf of that segment's NEE.
+    selection: LightSelection,
 }
 
 /// Files a contribution of a path with `events` scattering events.
@@ -242,8 +244,24 @@ pub fn multiple_scattering(
             }
             i_pix = Some(i);
         }
-        // Next-event estimation of a light along this segment.
-        if let Some(n) = segment_nee(world, sampler, &ray, iv, ps, omega_u, u_nee, full.as_ref(), fine) {
+        // Next-event estimation of a light along this segment, the light chosen (with several
+        // lights and the guide) by the guide's light from along the segment.
+        let selection = match table {
+            Some(t) if world.lights().len() > 1 => t.nee_selection(world, ray.at(iv.t0), ray.dir),
+            _ => *world.light_selection(),
+        };
+        if let Some(n) = segment_nee(
+            world,
+            &selection,
+            sampler,
+            &ray,
+            iv,
+            ps,
+            omega_u,
+            u_nee,
+            full.as_ref(),
+            fine,
+        ) {
             let competing = if light_mis { q } else { 0.0 };
             let shares = mixture.shares(|| atm.densities(n.x.length()));
             let p_dir = mixture.density(world, n.x, n.omega, shares, n.p_phase, n.sigma_s);
@@ -372,6 +390,7 @@ pub fn multiple_scattering(
                     sampler,
                     fine,
                     p_b: p * q,
+                    selection,
                 });
                 ray = Ray::new(x, dir);
             }
@@ -717,7 +736,7 @@ impl DirectionMixture<'_> {
 
 /// `p_A,k / p_B,k` for a phase-sampled direction `omega` into light `li`'s disk from the
 /// collision `pv`, whose continuation escaped with transmittance `escape` (per wavelength):
-/// `p_A = P_light p_nee(t|ω)/Ω`, `p_B = q p_ff p_phase T_escape`.
+/// `p_A = P_light p_nee(t|ω)/Ω` (`P_light` the segment's own light selection), `p_B = q p_ff p_phase T_escape`.
 fn p_nee_over_p_b(
     world: &World,
     ps: &PathSpectra,
@@ -740,7 +759,7 @@ fn p_nee_over_p_b(
         None,
         weights.as_ref(),
     );
-    let p_a = prep.pdf(atm, &ps.k, &pv.ray, pv.t) * world.light_pmf(li) / world.lights()[li].solid_angle();
+    let p_a = prep.pdf(atm, &ps.k, &pv.ray, pv.t) * pv.selection.pmf(li) / world.lights()[li].solid_angle();
     let p_b = pv.p_b * escape;
     SampledSpectrum::from_fn(|k| if p_b[k] > 0.0 { p_a[k] / p_b[k] } else { 0.0 })
 }

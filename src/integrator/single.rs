@@ -103,7 +103,18 @@ pub fn single_scattering_parts(
     // wavelength: probes, photometry): with four wavelengths the lanes' densities differ more
     // than the fine pieces gain, and the image costs twice as much for the same error.
     let fine = ps.wl.is_monochromatic();
-    let Some(n) = segment_nee(world, settings.sampler, ray, iv, ps, omega_u, u, None, fine) else {
+    let Some(n) = segment_nee(
+        world,
+        world.light_selection(),
+        settings.sampler,
+        ray,
+        iv,
+        ps,
+        omega_u,
+        u,
+        None,
+        fine,
+    ) else {
         return (zero, night);
     };
     let l = n.f / settings.mis.combine(n.p_nee);
@@ -121,8 +132,8 @@ pub fn scatter_weights(world: &World, ps: &PathSpectra, mu: f64) -> ScatterWeigh
     ScatterWeights(w)
 }
 
-/// Next-event estimation of a light along one segment `iv` of `ray`: the light and its
-/// direction from `omega_u`, the distance from `u` with `sampler`. `whole`, if given, holds the
+/// Next-event estimation of a light along one segment `iv` of `ray`: the light (by
+/// `selection`) and its direction from `omega_u`, the distance from `u` with `sampler`. `whole`, if given, holds the
 /// columns of the whole segment (see [`PreparedDistance::with_whole_columns`]).
 /// `fine`: with `shadow-aware-product`, follow the phase-weighted scattering albedo and refine
 /// the pieces where the star's transmittance climbs (see [`PreparedDistance::with_whole_columns`];
@@ -130,6 +141,7 @@ pub fn scatter_weights(world: &World, ps: &PathSpectra, mu: f64) -> ScatterWeigh
 #[allow(clippy::too_many_arguments)]
 pub fn segment_nee(
     world: &World,
+    selection: &crate::world::LightSelection,
     sampler: DistanceSamplerKind,
     ray: &Ray,
     iv: AtmosphereInterval,
@@ -140,7 +152,7 @@ pub fn segment_nee(
     fine: bool,
 ) -> Option<NeeSample> {
     let atm = &world.atmosphere;
-    let (li, pmf, omega) = world.sample_light(omega_u);
+    let (li, pmf, omega) = world.sample_light_with(selection, omega_u);
     let light = &world.lights()[li];
     // The phase functions towards the light, for the product sampler and the estimate alike.
     let mu = omega.dot(ray.dir);

@@ -21,9 +21,8 @@ pub struct World {
     pub atmosphere: Atmosphere,
     pub ground: Ground,
     lights: Vec<Light>,
-    /// Selection pmf of each light and its cumulative sums (`cdf[i]` = Σ_{j<i} pmf_j).
-    pmf: [f64; MAX_LIGHTS],
-    cdf: [f64; MAX_LIGHTS],
+    /// The light-selection pmf of next-event estimation.
+    selection: LightSelection,
     /// Diffuse light entering at the top of the atmosphere, if any.
     pub background: Option<Background>,
     /// Per constituent, the weight with which emission is sampled along a segment
@@ -56,6 +55,63 @@ impl Background {
     }
 }
 
+/// A pmf over a world's lights (at most [`MAX_LIGHTS`]) with its cumulative sums, for choosing
+/// the light of a next-event estimate. The world holds one ([`World::light_selection`]); an
+/// integrator may build its own per segment, and every MIS weight of that segment's NEE must
+/// then use the same.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightSelection {
+    n: usize,
+    /// Each light's probability and the cumulative sums (`cdf[i]` = Σ_{j<i} pmf_j).
+    pmf: [f64; MAX_LIGHTS],
+    cdf: [f64; MAX_LIGHTS],
+}
+
+impl LightSelection {
+    /// The pmf in proportion to `p` (one weight per light, ≥ 0, with a positive sum).
+    pub fn from_weights(p: &[f64]) -> LightSelection {
+        assert!(!p.is_empty() && p.len() <= MAX_LIGHTS, "{} lights", p.len());
+        let total: f64 = p.iter().sum();
+        debug_assert!(total > 0.0 && total.is_finite(), "light weights {p:?}");
+        let mut s = LightSelection {
+            n: p.len(),
+            pmf: [0.0; MAX_LIGHTS],
+            cdf: [0.0; MAX_LIGHTS],
+        };
+        let mut acc = 0.0;
+        for (i, &pi) in p.iter().enumerate() {
+            s.pmf[i] = pi / total;
+            s.cdf[i] = acc;
+            acc += s.pmf[i];
+        }
+        s
+    }
+
+    /// Probability of light `i`.
+    #[inline]
+    pub fn pmf(&self, i: usize) -> f64 {
+        self.pmf[i]
+    }
+
+    /// Chooses a light from the uniform number `u`: the light's index, its probability, and
+    /// `u` rescaled to a fresh uniform number (so with one light `u` is consumed and returned
+    /// unchanged).
+    #[inline]
+    pub fn select(&self, u: f64) -> (usize, f64, f64) {
+        let n = self.n;
+        if n == 1 {
+            return (0, 1.0, u);
+        }
+        // The last light whose cumulative start is at or below `u` (and that can be picked).
+        let mut i = n - 1;
+        while i > 0 && (self.cdf[i] > u || self.pmf[i] <= 0.0) {
+            i -= 1;
+        }
+        let rest = ((u - self.cdf[i]) / self.pmf[i]).clamp(0.0, 1.0 - f64::EPSILON);
+        (i, self.pmf[i], rest)
+    }
+}
+
 impl World {
     /// A world; at least one and at most [`MAX_LIGHTS`] lights.
     pub fn new(atmosphere: Atmosphere, ground: Ground, lights: Vec<Light>) -> Result<World, String> {
@@ -67,17 +123,14 @@ impl World {
         }
         let n = lights.len();
         let emission_weights = atmosphere.emission_weights();
-        let mut w = World {
+        Ok(World {
             atmosphere,
             ground,
             lights,
-            pmf: [0.0; MAX_LIGHTS],
-            cdf: [0.0; MAX_LIGHTS],
+            selection: LightSelection::from_weights(&[1.0; MAX_LIGHTS][..n]),
             background: None,
             emission_weights,
-        };
-        w.set_pmf(&[1.0; MAX_LIGHTS][..n]);
-        Ok(w)
+        })
     }
 
     /// The same world with light-selection probabilities in proportion to `weights` (one per
@@ -90,7 +143,7 @@ impl World {
         let n = weights.len() as f64;
         if total > 0.0 && total.is_finite() && weights.iter().all(|&w| w >= 0.0) {
             let p: Vec<f64> = weights.iter().map(|&w| 0.9 * w / total + 0.1 / n).collect();
-            self.set_pmf(&p);
+            self.selection = LightSelection::from_weights(&p);
         }
         self
     }
@@ -113,16 +166,6 @@ impl World {
         self
     }
 
-    fn set_pmf(&mut self, p: &[f64]) {
-        let total: f64 = p.iter().sum();
-        let mut acc = 0.0;
-        for (i, &pi) in p.iter().enumerate() {
-            self.pmf[i] = pi / total;
-            self.cdf[i] = acc;
-            acc += self.pmf[i];
-        }
-    }
-
     /// The lights.
     #[inline]
     pub fn lights(&self) -> &[Light] {
@@ -132,25 +175,20 @@ impl World {
     /// Probability with which [`World::select_light`] picks light `i`.
     #[inline]
     pub fn light_pmf(&self, i: usize) -> f64 {
-        self.pmf[i]
+        self.selection.pmf(i)
     }
 
-    /// Chooses a light for next-event estimation from the uniform number `u`: the light's
-    /// index, its selection probability, and `u` rescaled to a fresh uniform number (so a
-    /// world with one light consumes and returns `u` unchanged).
+    /// The world's light-selection pmf (see [`LightSelection`]).
+    #[inline]
+    pub fn light_selection(&self) -> &LightSelection {
+        &self.selection
+    }
+
+    /// Chooses a light for next-event estimation from the uniform number `u` by the world's
+    /// pmf ([`LightSelection::select`]).
     #[inline]
     pub fn select_light(&self, u: f64) -> (usize, f64, f64) {
-        let n = self.lights.len();
-        if n == 1 {
-            return (0, 1.0, u);
-        }
-        // The last light whose cumulative start is at or below `u` (and that can be picked).
-        let mut i = n - 1;
-        while i > 0 && (self.cdf[i] > u || self.pmf[i] <= 0.0) {
-            i -= 1;
-        }
-        let rest = ((u - self.cdf[i]) / self.pmf[i]).clamp(0.0, 1.0 - f64::EPSILON);
-        (i, self.pmf[i], rest)
+        self.selection.select(u)
     }
 
     /// Chooses a light ([`World::select_light`]) and a direction towards it from two uniform
@@ -158,7 +196,14 @@ impl World {
     /// light's own direction pdf).
     #[inline]
     pub fn sample_light(&self, u: [f64; 2]) -> (usize, f64, DVec3) {
-        let (i, pmf, u0) = self.select_light(u[0]);
+        self.sample_light_with(&self.selection, u)
+    }
+
+    /// [`World::sample_light`] with the light chosen by `selection` instead of the world's pmf
+    /// (an integrator's own, e.g. one that changes along the path).
+    #[inline]
+    pub fn sample_light_with(&self, selection: &LightSelection, u: [f64; 2]) -> (usize, f64, DVec3) {
+        let (i, pmf, u0) = selection.select(u[0]);
         (i, pmf, self.lights[i].sample_direction([u0, u[1]]))
     }
 
