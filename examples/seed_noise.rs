@@ -53,7 +53,11 @@ fn main() -> ExitCode {
     let mse: f64 = e2.iter().sum::<f64>() / n;
     e2.sort_by(|p, q| q.total_cmp(p));
     let top = e2.len().div_ceil(1000);
-    let share = if mse > 0.0 { e2[..top].iter().sum::<f64>() / (mse * n) } else { 0.0 };
+    let share = if mse > 0.0 {
+        e2[..top].iter().sum::<f64>() / (mse * n)
+    } else {
+        0.0
+    };
     println!(
         "pixels {} mean {:.4e} mae {:.4e} rmse {:.4e} top-0.1%-share {:.4}",
         pa.len(),
