@@ -271,9 +271,10 @@ pub struct TwilightArgs {
     /// Use the geometric (unrefracted) position of the Sun in a date sweep.
     #[arg(long, requires = "date")]
     pub no_refraction: bool,
-    /// Multiple-scattering estimator of the sweep (overrides render.ms_estimator): baseline,
-    /// star-directed, guided (the default) or twilight.
-    #[arg(long, default_value = "guided", value_parser = MsEstimator::parse)]
+    /// Multiple-scattering estimator of the sweep (overrides render.ms_estimator): auto (the
+    /// default: guided where the planet's shadow covers the sky, else baseline, step by step),
+    /// baseline, star-directed, guided or twilight.
+    #[arg(long, default_value = "auto", value_parser = MsEstimator::parse)]
     pub ms_estimator: MsEstimator,
     /// Leave out the night sky's own light (airglow, starlight and zodiacal light), which the
     /// sweep otherwise adds to a scene without a [night] table — so that the curves level off

@@ -227,7 +227,7 @@ fn run_render(a: RenderArgs) -> Result<(), dusk::CliError> {
     println!(
         "rendered {} ({w}x{h}, {spp} spp, {}) in {seconds:.2} s: {:.3} M samples/s; wrote {} and {}",
         scene.source,
-        scene.integrator.sampler(),
+        scene.integrator.sampler_and_estimator(),
         samples / seconds / 1e6,
         exr.display(),
         png.display()

@@ -18,7 +18,7 @@ const LINES: [(f64, f64, f64, f64); 8] = [
 ];
 
 /// The multiple-scattering integrator stopped after one event is the single-scattering
-/// estimator, sample for sample (the baseline with `shadow-aware`, the guided default with
+/// estimator, sample for sample (the baseline with `shadow-aware`, the guided estimator with
 /// `shadow-aware-product`): the same random numbers give the same bits (a regression
 /// check on the path tracer's first segment). Both also match the quadrature reference, to a
 /// tolerance (4σ) of at most 3 % of the value.
@@ -41,12 +41,13 @@ fn depth_one_equals_single_scattering() {
         let multiple = Scene::load(None, &m).unwrap();
         let a = probe(&single, el, az, 550.0, 200_000);
         let b = probe(&multiple, el, az, 550.0, 200_000);
-        // The guided estimator (the default) stopped after one event is single scattering with
+        // The guided estimator stopped after one event is single scattering with
         // the product sampler, which its first segment's NEE uses.
         let mut g = base.clone();
         g.extend([
             "render.integrator=multiple".to_string(),
             "render.max_depth=1".to_string(),
+            "render.ms_estimator=guided".to_string(),
             "render.guide_resolution=[4, 6, 8, 3]".to_string(),
         ]);
         let mut p = base.clone();

@@ -337,9 +337,11 @@ pub struct RenderSection {
     /// Multiple scattering: weight NEE of the star against phase sampling that reaches the
     /// star by the balance heuristic (`true`), or leave the star to NEE alone (`false`).
     pub light_mis: bool,
-    /// Multiple scattering: how a medium vertex draws the next direction: `"baseline"` (the
-    /// phase function) or `"star-directed"` (a mixture with a lobe about the star, one-sample
-    /// MIS).
+    /// Multiple scattering: how paths are sampled: `"auto"` (the default: `"guided"` where the
+    /// planet's shadow covers the camera's sky, else `"baseline"`; see
+    /// [`crate::integrator::auto_estimator`]), `"baseline"` (the phase function, free flight,
+    /// shadow-aware NEE), `"star-directed"` (a mixture with a lobe about the star, one-sample
+    /// MIS), `"guided"` (the radiance guide) or `"twilight"` (guide and lobe).
     pub ms_estimator: MsEstimator,
     /// `"star-directed"`: probability of drawing from the lobe about the star (in [0, 1)).
     pub star_directed_fraction: f64,
@@ -380,7 +382,7 @@ impl Default for RenderSection {
             integrator: IntegratorKind::Single,
             max_depth: 32,
             light_mis: true,
-            ms_estimator: MsEstimator::Guided,
+            ms_estimator: MsEstimator::Auto,
             star_directed_fraction: 0.3,
             star_directed_g: 0.9,
             guide_fraction: 0.6,

@@ -270,6 +270,11 @@ impl Scene {
                 FILM_MEMORY_BUDGET / per_pixel
             )));
         }
+        // `auto` is the guided estimator where the planet's shadow covers the camera's sky.
+        let ms_estimator = match rs.ms_estimator {
+            MsEstimator::Auto => crate::integrator::auto_estimator(&world, camera.position),
+            e => e,
+        };
         let integrator = match rs.integrator {
             IntegratorKind::Single => Integrator::Single(SingleScattering {
                 sampler: rs.sampler,
@@ -280,18 +285,18 @@ impl Scene {
                 mis: rs.mis,
                 max_depth: rs.max_depth,
                 light_mis: rs.light_mis,
-                star_directed: match rs.ms_estimator {
-                    MsEstimator::Baseline | MsEstimator::Guided => None,
+                star_directed: match ms_estimator {
+                    MsEstimator::Baseline | MsEstimator::Guided | MsEstimator::Auto => None,
                     MsEstimator::StarDirected | MsEstimator::Twilight => Some(StarLobe {
                         fraction: rs.star_directed_fraction,
                         g: rs.star_directed_g,
                     }),
                 },
-                guide: match rs.ms_estimator {
-                    MsEstimator::Baseline | MsEstimator::StarDirected => None,
+                guide: match ms_estimator {
+                    MsEstimator::Baseline | MsEstimator::StarDirected | MsEstimator::Auto => None,
                     MsEstimator::Guided | MsEstimator::Twilight => Some(Guided {
                         fraction: rs.guide_fraction,
-                        fraction_broad: match rs.ms_estimator {
+                        fraction_broad: match ms_estimator {
                             MsEstimator::Twilight => rs.guide_fraction,
                             _ => rs.guide_fraction_broad,
                         },

@@ -468,3 +468,50 @@ fn the_moon_is_placed_and_dimmed() {
         .0;
     assert!(e.contains("light.0.elevation_deg and time.utc"), "{e}");
 }
+
+/// `render.ms_estimator = "auto"` (the default) is the guided estimator where the planet's
+/// shadow covers the camera's sky and the baseline where it does not: fig8's atmosphere by
+/// day, at sunset and 2° below the horizon gets the baseline, from 3.5° below the guided one
+/// (and far below, where only the twilight lights the sky); the night scenes, whose own light
+/// (airglow, the background) outshines a star more than 18° down, the baseline; twilight under a
+/// rising Moon the guided one (the Sun, by far the brighter light, decides). An explicit choice
+/// is kept.
+#[test]
+fn auto_guides_where_the_shadow_covers_the_sky() {
+    use crate::integrator::MsEstimator::{Baseline, Guided};
+    let estimator = |path: &str, o: &[&str]| {
+        let o: Vec<String> = o.iter().map(|s| s.to_string()).collect();
+        match Scene::load(Some(std::path::Path::new(path)), &o).unwrap().integrator {
+            Integrator::Multiple(m) => m.estimator(),
+            Integrator::Single(_) => panic!("single"),
+        }
+    };
+    for (star, want) in [
+        (30.0, Baseline),
+        (0.0, Baseline),
+        (-2.0, Baseline),
+        (-3.5, Guided),
+        (-5.711, Guided),
+        (-12.0, Guided),
+        (-40.0, Guided),
+    ] {
+        let e = format!("star.elevation_deg={star}");
+        assert_eq!(estimator("scenes/fig8.toml", &[&e]), want, "fig8 at {star}°");
+    }
+    assert_eq!(estimator("scenes/night-dark.toml", &[]), Baseline);
+    assert_eq!(estimator("scenes/night-moon.toml", &[]), Baseline);
+    assert_eq!(estimator("scenes/night-dark.toml", &["star.elevation_deg=-12"]), Guided);
+    assert_eq!(
+        estimator("scenes/twilight-moonrise.toml", &["render.ms_estimator=auto"]),
+        Guided
+    );
+    assert_eq!(estimator("scenes/full-day.toml", &[]), Baseline);
+    assert_eq!(
+        estimator("scenes/full-day.toml", &["render.ms_estimator=guided"]),
+        Guided
+    );
+    assert_eq!(
+        estimator("scenes/fig8.toml", &["render.ms_estimator=baseline"]),
+        Baseline
+    );
+}
