@@ -92,6 +92,30 @@ fn welch(a: &dusk::probe::ProbeResult, b: &dusk::probe::ProbeResult) -> f64 {
     (a.radiance - b.radiance) / (a.stderr.powi(2) + b.stderr.powi(2)).sqrt()
 }
 
+/// A technique's estimate `g` (named `name`) against the baseline's `base` on the line `line`:
+/// printed, and a failure's message where Welch's |t| ≥ 4 or 4σ of the difference is more than
+/// `most` of the baseline's value (or that is not positive).
+fn against_baseline(
+    line: &str,
+    name: &str,
+    g: &dusk::probe::ProbeResult,
+    base: &dusk::probe::ProbeResult,
+    most: f64,
+) -> Option<String> {
+    let t = welch(g, base);
+    let resolution = 4.0 * (g.stderr.powi(2) + base.stderr.powi(2)).sqrt() / base.radiance;
+    let msg = format!(
+        "{line}: {name} {:.4e} ± {:.1e}, baseline {:.4e} ± {:.1e} (t = {t:.2}, 4σ {:.1} %)",
+        g.radiance,
+        g.stderr,
+        base.radiance,
+        base.stderr,
+        100.0 * resolution
+    );
+    println!("{msg}");
+    (t.abs() >= 4.0 || !(base.radiance > 0.0 && resolution <= most)).then_some(msg)
+}
+
 /// The light MIS (NEE weighted against phase-sampled escapes into the star) is unbiased also
 /// when the path is cut at its maximum depth: it agrees with NEE alone (different seeds,
 /// Welch's t-test) at max depth 2 and 3, for a star of 10° angular radius seen through
@@ -313,20 +337,8 @@ fn guided_agrees_with_the_baseline() {
         );
         let (name, sets) = TECHNIQUES[k % TECHNIQUES.len()];
         let g = probe(&guided_scene(star, alt, 400 + k, sets), el, az, 550.0, n);
-        let t = welch(&g, &base);
-        let resolution = 4.0 * (g.stderr.powi(2) + base.stderr.powi(2)).sqrt() / base.radiance;
-        let msg = format!(
-            "star {star}°, camera {alt} m, view ({el}°, {az}°): {name} {:.4e} ± {:.1e}, baseline {:.4e} ± {:.1e} (t = {t:.2}, 4σ {:.1} %)",
-            g.radiance,
-            g.stderr,
-            base.radiance,
-            base.stderr,
-            100.0 * resolution
-        );
-        println!("{msg}");
-        if t.abs() >= 4.0 || !(base.radiance > 0.0 && resolution <= 0.03) {
-            failures.push(msg);
-        }
+        let line = format!("star {star}°, camera {alt} m, view ({el}°, {az}°)");
+        failures.extend(against_baseline(&line, name, &g, &base, 0.03));
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
@@ -413,20 +425,8 @@ fn guided_agrees_with_the_baseline_under_two_lights() {
         };
         let base = probe(&scene(700 + k, "baseline"), el, az, 550.0, n_base);
         let g = probe(&scene(800 + k, est), el, az, 550.0, n);
-        let t = welch(&g, &base);
-        let resolution = 4.0 * (g.stderr.powi(2) + base.stderr.powi(2)).sqrt() / base.radiance;
-        let msg = format!(
-            "two lights, view ({el}°, {az}°): {est} {:.4e} ± {:.1e}, baseline {:.4e} ± {:.1e} (t = {t:.2}, 4σ {:.1} %)",
-            g.radiance,
-            g.stderr,
-            base.radiance,
-            base.stderr,
-            100.0 * resolution
-        );
-        println!("{msg}");
-        if t.abs() >= 4.0 || !(base.radiance > 0.0 && resolution <= 0.03) {
-            failures.push(msg);
-        }
+        let line = format!("two lights, view ({el}°, {az}°)");
+        failures.extend(against_baseline(&line, est, &g, &base, 0.03));
     }
     // Two stars of 10° radius seen through forward-peaked scattering (fig9's slab, g = 0.9,
     // free-flight NEE, two events), where the phase-sampled escapes into the disks carry a
@@ -450,19 +450,12 @@ fn guided_agrees_with_the_baseline_under_two_lights() {
     };
     let base = probe(&scene(710, "baseline"), 20.0, 10.0, 550.0, 4_000_000);
     let g = probe(&scene(810, "guided"), 20.0, 10.0, 550.0, 1_000_000);
-    let t = welch(&g, &base);
-    let resolution = 4.0 * (g.stderr.powi(2) + base.stderr.powi(2)).sqrt() / base.radiance;
-    let msg = format!(
-        "two disks, view (20°, 10°): guided {:.4e} ± {:.1e}, baseline {:.4e} ± {:.1e} (t = {t:.2}, 4σ {:.1} %)",
-        g.radiance,
-        g.stderr,
-        base.radiance,
-        base.stderr,
-        100.0 * resolution
-    );
-    println!("{msg}");
-    if t.abs() >= 4.0 || !(base.radiance > 0.0 && resolution <= 0.015) {
-        failures.push(msg);
-    }
+    failures.extend(against_baseline(
+        "two disks, view (20°, 10°)",
+        "guided",
+        &g,
+        &base,
+        0.015,
+    ));
     assert!(failures.is_empty(), "{failures:#?}");
 }
