@@ -92,20 +92,21 @@ fn welch(a: &dusk::probe::ProbeResult, b: &dusk::probe::ProbeResult) -> f64 {
     (a.radiance - b.radiance) / (a.stderr.powi(2) + b.stderr.powi(2)).sqrt()
 }
 
-/// A technique's estimate `g` (named `name`) against the baseline's `base` on the line `line`:
-/// printed, and a failure's message where Welch's |t| ≥ 4 or 4σ of the difference is more than
-/// `most` of the baseline's value (or that is not positive).
-fn against_baseline(
+/// A technique's estimate `g` (named `name`) against a reference estimate `base` (named
+/// `base_name`) on the line `line`: printed, and a failure's message where Welch's |t| ≥ 4 or
+/// 4σ of the difference is more than `most` of the reference's value (or that is not positive).
+fn against(
     line: &str,
     name: &str,
     g: &dusk::probe::ProbeResult,
+    base_name: &str,
     base: &dusk::probe::ProbeResult,
     most: f64,
 ) -> Option<String> {
     let t = welch(g, base);
     let resolution = 4.0 * (g.stderr.powi(2) + base.stderr.powi(2)).sqrt() / base.radiance;
     let msg = format!(
-        "{line}: {name} {:.4e} ± {:.1e}, baseline {:.4e} ± {:.1e} (t = {t:.2}, 4σ {:.1} %)",
+        "{line}: {name} {:.4e} ± {:.1e}, {base_name} {:.4e} ± {:.1e} (t = {t:.2}, 4σ {:.1} %)",
         g.radiance,
         g.stderr,
         base.radiance,
@@ -338,7 +339,7 @@ fn guided_agrees_with_the_baseline() {
         let (name, sets) = TECHNIQUES[k % TECHNIQUES.len()];
         let g = probe(&guided_scene(star, alt, 400 + k, sets), el, az, 550.0, n);
         let line = format!("star {star}°, camera {alt} m, view ({el}°, {az}°)");
-        failures.extend(against_baseline(&line, name, &g, &base, 0.03));
+        failures.extend(against(&line, name, &g, "baseline", &base, 0.03));
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
@@ -376,18 +377,10 @@ fn a_wrong_guide_changes_the_variance_not_the_mean() {
             ..g.clone()
         });
         let b = probe(&bad, el, 0.0, 550.0, n);
-        let t = welch(&b, &reference);
-        let resolution = 4.0 * (b.stderr.powi(2) + reference.stderr.powi(2)).sqrt() / reference.radiance;
-        let msg = format!(
-            "{how:?} at {star}°: {:.4e} ± {:.1e}, correct guide {:.4e} ± {:.1e} (t = {t:.2}, 4σ {:.1} %)",
-            b.radiance,
-            b.stderr,
-            reference.radiance,
-            reference.stderr,
-            100.0 * resolution
-        );
-        println!("{msg}");
-        assert!(t.abs() < 4.0 && resolution <= 0.12, "{msg}");
+        let line = format!("{how:?} at {star}°");
+        if let Some(msg) = against(&line, "wrong guide", &b, "correct guide", &reference, 0.12) {
+            panic!("{msg}");
+        }
     }
 }
 
@@ -402,9 +395,6 @@ fn a_wrong_guide_changes_the_variance_not_the_mean() {
 /// forward-peaked scattering, where escapes into their disks matter (4σ at most 1.5 %).
 #[test]
 fn guided_agrees_with_the_baseline_under_two_lights() {
-    let text = std::fs::read_to_string("scenes/fig8.toml").unwrap()
-        + "\n[[light]]\nkind = \"star\"\nelevation_deg = 10.0\nazimuth_deg = 180.0\n\
-           angular_radius_deg = 5.0\nirradiance_scale = 0.01\n";
     // View elevation and azimuth, the technique and its paths, the baseline's paths (whose
     // heavy tail towards the twilight star needs ten times as many as its error suggests).
     let lines: [(f64, f64, &str, u64, u64); 4] = [
@@ -417,26 +407,26 @@ fn guided_agrees_with_the_baseline_under_two_lights() {
     for (k, &(el, az, est, n, n_base)) in lines.iter().enumerate() {
         let scene = |seed: usize, est: &str| {
             let o = [
+                "light=[{elevation_deg=10.0,azimuth_deg=180.0,angular_radius_deg=5.0,irradiance_scale=0.01}]"
+                    .to_string(),
                 format!("render.seed={seed}"),
                 format!("render.ms_estimator={est}"),
                 "render.guide_resolution=[10, 24, 16, 8]".to_string(),
             ];
-            Scene::from_str("two-lights.toml", &text, &o).unwrap()
+            Scene::load(Some(std::path::Path::new("scenes/fig8.toml")), &o).unwrap()
         };
         let base = probe(&scene(700 + k, "baseline"), el, az, 550.0, n_base);
         let g = probe(&scene(800 + k, est), el, az, 550.0, n);
         let line = format!("two lights, view ({el}°, {az}°)");
-        failures.extend(against_baseline(&line, est, &g, &base, 0.03));
+        failures.extend(against(&line, est, &g, "baseline", &base, 0.03));
     }
     // Two stars of 10° radius seen through forward-peaked scattering (fig9's slab, g = 0.9,
     // free-flight NEE, two events), where the phase-sampled escapes into the disks carry a
     // share of the light: an escape weighted with the world's pmf instead of its segment's
     // moved the guided estimate by 2.9 %.
-    let text = std::fs::read_to_string("scenes/fig9.toml").unwrap()
-        + "\n[[light]]\nkind = \"star\"\nelevation_deg = 20.0\nazimuth_deg = 150.0\n\
-           angular_radius_deg = 10.0\n";
     let scene = |seed: usize, est: &str| {
         let o = [
+            "light=[{elevation_deg=20.0,azimuth_deg=150.0,angular_radius_deg=10.0}]".to_string(),
             "star.angular_radius_deg=10".to_string(),
             "star.elevation_deg=30".to_string(),
             r#"atmosphere.constituent.0.phase={type="henyey-greenstein",g=0.9}"#.to_string(),
@@ -446,14 +436,15 @@ fn guided_agrees_with_the_baseline_under_two_lights() {
             format!("render.ms_estimator={est}"),
             "render.guide_resolution=[10, 24, 16, 8]".to_string(),
         ];
-        Scene::from_str("two-disks.toml", &text, &o).unwrap()
+        Scene::load(Some(std::path::Path::new("scenes/fig9.toml")), &o).unwrap()
     };
     let base = probe(&scene(710, "baseline"), 20.0, 10.0, 550.0, 4_000_000);
     let g = probe(&scene(810, "guided"), 20.0, 10.0, 550.0, 1_000_000);
-    failures.extend(against_baseline(
+    failures.extend(against(
         "two disks, view (20°, 10°)",
         "guided",
         &g,
+        "baseline",
         &base,
         0.015,
     ));

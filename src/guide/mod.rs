@@ -870,56 +870,73 @@ impl RadianceGuide {
         }
     }
 
-    /// Each light's share of the directions of kind `which` at `x`: its irradiance (`scale`)
-    /// times its table's light there (the blended nodes' totals: `∫ L dω`, or for the ground
-    /// `∫ L μ dω`), over the lights' sum — so that the mixture of the lights' distributions
-    /// follows their radiance together. The world's pmf where no light's table holds any.
-    fn light_shares(&self, which: Directions, world: &World, x: DVec3) -> [f64; MAX_LIGHTS] {
+    /// Each light's distribution of kind `which` with the nodes around `x` that blend it
+    /// ([`Self::distribution`]), and its share of the directions there: its irradiance
+    /// (`scale`) times its table's light at `x` (the blended nodes' totals: `∫ L dω`, or for the
+    /// ground `∫ L μ dω`), over the lights' sum — so that the mixture of the lights'
+    /// distributions follows their radiance together. The world's pmf where no light's table
+    /// holds any; with one light, its share is 1.
+    #[allow(clippy::type_complexity)]
+    fn light_mixture<'a>(
+        &'a self,
+        which: Directions,
+        world: &World,
+        x: DVec3,
+    ) -> (
+        [Option<(&'a CellDistribution, ([usize; 4], [f64; 4], Frame))>; MAX_LIGHTS],
+        [f64; MAX_LIGHTS],
+    ) {
+        let mut dists = [None; MAX_LIGHTS];
         let mut w = [0.0; MAX_LIGHTS];
         for (li, lg) in self.lights.iter().enumerate() {
-            let (cells, (nodes, wn, _)) = self.distribution(which, lg, x, axis_of(world, li, lg));
-            let t: f64 = nodes
-                .iter()
-                .zip(&wn)
-                .map(|(&n, &a)| if a > 0.0 { a * cells.total[n] } else { 0.0 })
-                .sum();
-            w[li] = lg.scale * t;
+            let (cells, (nodes, wn, frame)) = self.distribution(which, lg, x, axis_of(world, li, lg));
+            if self.lights.len() > 1 {
+                let t: f64 = nodes
+                    .iter()
+                    .zip(&wn)
+                    .map(|(&n, &a)| if a > 0.0 { a * cells.total[n] } else { 0.0 })
+                    .sum();
+                w[li] = lg.scale * t;
+            }
+            dists[li] = Some((cells, (nodes, wn, frame)));
+        }
+        if self.lights.len() == 1 {
+            w[0] = 1.0;
+            return (dists, w);
         }
         let sum: f64 = w.iter().sum();
-        if sum > 0.0 && sum.is_finite() {
+        let shares = if sum > 0.0 && sum.is_finite() {
             w.map(|x| x / sum)
         } else {
             std::array::from_fn(|i| if i < self.lights.len() { world.light_pmf(i) } else { 0.0 })
-        }
+        };
+        (dists, shares)
     }
 
     /// A direction from the distributions of kind `which` at `x`: a light by its share there
-    /// ([`Self::light_shares`]), a node by its blending weight, then a cell and a point in it.
+    /// ([`Self::light_mixture`]), a node by its blending weight, then a cell and a point in it.
     fn sample_from(&self, which: Directions, world: &World, x: DVec3, u: [f64; 2]) -> DVec3 {
+        let (dists, shares) = self.light_mixture(which, world, x);
+        // One light: `u` handed on as it is.
         let (li, u0) = if self.lights.len() == 1 {
             (0, u[0])
         } else {
-            pick(&self.light_shares(which, world, x), u[0])
+            pick(&shares, u[0])
         };
-        let lg = &self.lights[li];
-        let (cells, (nodes, w, frame)) = self.distribution(which, lg, x, axis_of(world, li, lg));
+        let (cells, (nodes, w, frame)) = dists[li].expect("a distribution for every light");
         let (n, u0) = pick(&w, u0);
         self.sample_cells(cells, nodes[n], &frame, [u0, u[1]])
     }
 
     /// The density (sr⁻¹) with which [`RadianceGuide::sample_from`] draws `dir` at `x`.
     fn pdf_of(&self, which: Directions, world: &World, x: DVec3, dir: DVec3) -> f64 {
-        if self.lights.len() == 1 {
-            let lg = &self.lights[0];
-            let (cells, (nodes, w, frame)) = self.distribution(which, lg, x, axis_of(world, 0, lg));
-            return self.cells_pdf(cells, &nodes, &w, &frame, dir);
-        }
-        let shares = self.light_shares(which, world, x);
+        let (dists, shares) = self.light_mixture(which, world, x);
         let mut p = 0.0;
-        for (li, lg) in self.lights.iter().enumerate() {
-            if shares[li] > 0.0 {
-                let (cells, (nodes, w, frame)) = self.distribution(which, lg, x, axis_of(world, li, lg));
-                p += shares[li] * self.cells_pdf(cells, &nodes, &w, &frame, dir);
+        for (dist, &share) in dists.iter().zip(&shares) {
+            if let Some((cells, (nodes, w, frame))) = dist
+                && share > 0.0
+            {
+                p += share * self.cells_pdf(cells, nodes, w, frame, dir);
             }
         }
         p

@@ -400,9 +400,14 @@ fn guide_single_scattering_converges() {
 /// the Sun, about the full Moon's irradiance) 2° up on the other side: deep twilight under a
 /// rising Moon.
 fn two_lights(star: f64) -> Scene {
-    let text = std::fs::read_to_string("scenes/fig8.toml").unwrap()
-        + "\n[[light]]\nkind = \"star\"\nelevation_deg = 2.0\nazimuth_deg = 180.0\nirradiance_scale = 1e-6\n";
-    Scene::from_str("two-lights.toml", &text, &[format!("star.elevation_deg={star}")]).unwrap()
+    Scene::load(
+        Some(Path::new("scenes/fig8.toml")),
+        &[
+            format!("star.elevation_deg={star}"),
+            "light=[{elevation_deg=2.0,azimuth_deg=180.0,irradiance_scale=1e-6}]".to_string(),
+        ],
+    )
+    .unwrap()
 }
 
 /// With two lights the guide weighs each light's table (per unit irradiance) by the light's

@@ -263,7 +263,7 @@ pub fn multiple_scattering(
             fine,
         ) {
             let competing = if light_mis { q } else { 0.0 };
-            let shares = mixture.shares(|| atm.densities(n.x.length()));
+            let shares = mixture.shares(|| n.densities);
             let p_dir = mixture.density(world, n.x, n.omega, shares, n.p_phase, n.sigma_s);
             let p_escape = match &importance {
                 // Ω (a_d p_g + (1 − a_d) p_ff) p_dir (1 − a_next) T★ (without the columns the

@@ -40,8 +40,10 @@ pub struct NeeSample {
     /// same pair `(t, ω)` — the competing strategy of the light MIS ([`NeeSample::p_escape_with`]).
     pub escape_pre: SampledSpectrum,
     pub t_light: SampledSpectrum,
-    /// The mixture's scattering coefficient at the collision.
+    /// The mixture's scattering coefficient at the collision, and the constituents' densities
+    /// there.
     pub sigma_s: SampledSpectrum,
+    pub densities: crate::atmosphere::Columns,
     /// The collision's distance along the ray and the light's solid angle.
     pub t: f64,
     pub solid_angle: f64,
@@ -216,6 +218,7 @@ pub fn segment_nee(
         escape_pre,
         t_light,
         sigma_s,
+        densities: d,
         t: ds.t,
         solid_angle: omega_sr,
     })
