@@ -1031,7 +1031,21 @@ mod thin_layers {
         ) {
             let thickness = thick.min(top);
             let bottom = top - thickness;
-            let (r, b) = case(kind, bottom, thickness, shape, tau, background, view, star, BRUTE_PIECES);
+            // The brute force doubled while doubling still moves it by more than 1e-5 (up to
+            // 8 × BRUTE_PIECES): a layer grazed from below converges slower (an exponential
+            // layer 61–65 km up seen 3° above the horizon from the ground was 1.8e-3 off at 128
+            // pieces, 2.3e-4 at 256, 1.7e-5 at 512, 6e-9 at 2048, the reference unchanged).
+            let (r, mut b) = case(kind, bottom, thickness, shape, tau, background, view, star, BRUTE_PIECES);
+            let mut pieces = BRUTE_PIECES;
+            loop {
+                pieces *= 2;
+                let (_, finer) = case(kind, bottom, thickness, shape, tau, background, view, star, pieces);
+                let converged = (finer - b).abs() <= 1e-5 * finer.abs();
+                b = finer;
+                if converged || pieces >= 8 * BRUTE_PIECES {
+                    break;
+                }
+            }
             eprintln!("thin layer {kind} {bottom:.0}+{thickness:.0} m, view {view}, star {star}: relative error {:.2e}", (r - b) / b);
             prop_assert!(
                 (r - b).abs() <= 1e-4 * b + 1e-15,
