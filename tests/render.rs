@@ -37,40 +37,49 @@ fn every_scene_file_renders() {
     assert!(n >= 5, "only {n} scenes");
 }
 
-/// A monochromatic pinhole render with a narrow field of view: each pixel's mean is compared
-/// with the reference integrated over the pixel (2×2 Gauss-Legendre), by its z-score.
+/// The 4 × 3 monochromatic pinhole scene of the pixel tests (narrow field of view, fig5's
+/// atmosphere, single scattering at 500 nm) with `extra` overrides.
+fn pinhole(extra: &[&str]) -> Scene {
+    let mut o: Vec<String> = [
+        "camera.type=pinhole",
+        "camera.fov_deg=20",
+        "camera.pitch_deg=8",
+        "camera.heading_deg=60",
+        "camera.width=4",
+        "camera.height=3",
+        "render.wavelength_nm=500",
+        "star.irradiance=unit",
+    ]
+    .map(String::from)
+    .to_vec();
+    o.extend(extra.iter().map(|e| e.to_string()));
+    Scene::load(Some(std::path::Path::new("scenes/fig5.toml")), &o).unwrap()
+}
+
+/// The single-scattering reference of pixel `(px, py)`, integrated over the pixel (`n` × `n`
+/// Gauss-Legendre).
+fn pixel_reference(s: &Scene, px: u32, py: u32, n: usize) -> f64 {
+    let (x, w) = gauss_legendre(n);
+    let mut reference = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            let ray = s.camera.generate_ray(px, py, [0.5 * (x[i] + 1.0), 0.5 * (x[j] + 1.0)]).unwrap();
+            reference += 0.25 * w[i] * w[j] * reference_single(&s.world, &ray, 500.0, DiskRule::default());
+        }
+    }
+    reference
+}
+
+/// A monochromatic pinhole render with a narrow field of view and independent draws: each
+/// pixel's mean is compared with the reference integrated over the pixel, by its z-score.
 #[test]
 fn pixel_means_agree_with_the_reference() {
-    let s = Scene::load(
-        Some(std::path::Path::new("scenes/fig5.toml")),
-        &[
-            "camera.type=pinhole".into(),
-            "camera.fov_deg=20".into(),
-            "camera.pitch_deg=8".into(),
-            "camera.heading_deg=60".into(),
-            "camera.width=4".into(),
-            "camera.height=3".into(),
-            "render.spp=3000".into(),
-            "render.wavelength_nm=500".into(),
-            "star.irradiance=unit".into(),
-        ],
-    )
-    .unwrap();
+    let s = pinhole(&["render.spp=3000", "render.pixel_sampler=independent"]);
     let film = render(&s, None);
-    let cam = s.camera;
-    let (x, w) = gauss_legendre(2);
     let mut z2 = 0.0;
     for py in 0..3 {
         for px in 0..4 {
-            let mut reference = 0.0;
-            for i in 0..2 {
-                for j in 0..2 {
-                    let ray = cam
-                        .generate_ray(px, py, [0.5 * (x[i] + 1.0), 0.5 * (x[j] + 1.0)])
-                        .unwrap();
-                    reference += 0.25 * w[i] * w[j] * reference_single(&s.world, &ray, 500.0, DiskRule::default());
-                }
-            }
+            let reference = pixel_reference(&s, px, py, 2);
             let p = film.pixels[(py * 4 + px) as usize];
             let z = (p.mean[1] - reference) / p.stderr()[1];
             assert!(
@@ -85,6 +94,48 @@ fn pixel_means_agree_with_the_reference() {
     // Σz² over 12 pixels is chi-square with 12 degrees of freedom: below 32.9 with p = 0.999.
     // (The 2×2 pixel rule leaves a small quadrature error, so the bound is one-sided.)
     assert!(z2 < 32.9, "Σz² = {z2}");
+}
+
+/// The Sobol pixel sampler (the default) is unbiased and stratifies: 24 renders of 1024 spp with
+/// seeds of their own (independent scrambles, so their pixel means are independent) are
+/// pooled per pixel, and the pooled mean is compared with the reference by the spread of the
+/// 24 means (a t-score with 23 degrees of freedom), with 4σ under 3 % of the value (0.5–2 %; the reference
+/// integrated over the pixel by a 6 × 6 rule, as the 2 × 2 rule is 1 % off in the lowest row). The
+/// spread is below what the renders' own sample variance claims (which assumes independent
+/// draws): stratification reached the render loop.
+#[test]
+fn sobol_pixel_means_agree_with_the_reference() {
+    const RENDERS: usize = 24;
+    let films: Vec<_> = (0..RENDERS)
+        .map(|seed| render(&pinhole(&["render.spp=1024", &format!("render.seed={}", 100 + seed)]), None))
+        .collect();
+    let s = pinhole(&[]);
+    let (mut t2, mut claimed, mut seen) = (0.0, 0.0, 0.0);
+    for py in 0..3 {
+        for px in 0..4 {
+            let i = (py * 4 + px) as usize;
+            let reference = pixel_reference(&s, px, py, 6);
+            let means: Vec<f64> = films.iter().map(|f| f.pixels[i].mean[1]).collect();
+            let mean = means.iter().sum::<f64>() / RENDERS as f64;
+            let var = means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (RENDERS - 1) as f64;
+            let stderr = (var / RENDERS as f64).sqrt();
+            let t = (mean - reference) / stderr;
+            assert!(4.0 * stderr < 0.03 * reference, "pixel ({px}, {py}): 4σ = {:.2e} of {reference:.4e}", 4.0 * stderr);
+            // t with 23 degrees of freedom: |t| > 4.1 has p ≈ 4e-4 (12 pixels: 0.5 %).
+            assert!(
+                t.abs() < 4.1,
+                "pixel ({px}, {py}): Sobol {mean:.6e} ± {stderr:.1e}, reference {reference:.6e} (t = {t:.2})"
+            );
+            t2 += t * t;
+            seen += var;
+            claimed += films.iter().map(|f| f.pixels[i].stderr()[1].powi(2)).sum::<f64>() / RENDERS as f64;
+        }
+    }
+    // Σt² over 12 pixels, each t² nearly chi-square with 1 degree of freedom (F(1, 23)):
+    // mean 12 × 23/21 ≈ 13, below 45 but for p ≈ 1e-4.
+    assert!(t2 < 45.0, "Σt² = {t2}");
+    eprintln!("Sobol: variance of a render's pixel mean {:.3e}, its sample variance claims {claimed:.3e} ({:.2}×)", seen, claimed / seen);
+    assert!(seen < claimed / 1.5, "no stratification: the means' variance {seen:.3e}, claimed {claimed:.3e}");
 }
 
 #[test]

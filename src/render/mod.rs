@@ -12,7 +12,6 @@ use crate::film::sums::{SumStack, VALUES_LAYERED, decomposition, push_node};
 use crate::film::tonemap::write_tonemapped_png;
 use crate::film::{Film, sample_to_rgb};
 use crate::integrator::PathSpectra;
-use crate::sampling::Stream;
 use crate::scene::Scene;
 use indicatif::ProgressBar;
 use rayon::prelude::*;
@@ -35,6 +34,7 @@ pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, prog
         "render_samples continues a film where it ended"
     );
     let seed = scene.render.seed;
+    let pixel_sampler = scene.render.pixel_sampler;
     let layered = film.layers.is_some();
     let k = film.values_per_sample();
 
@@ -65,7 +65,7 @@ pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, prog
                     let index = y as usize * w as usize + x as usize;
                     stack.load(&old_nodes, film_ref.sums.pixel(index));
                     for s in first..end {
-                        let mut st = Stream::new(index as u64, s as u64, seed);
+                        let mut st = pixel_sampler.stream(index as u64, s as u64, seed);
                         let u_film = st.uniform2();
                         let wl = film_ref.sample_wavelengths(st.uniform());
                         let l = camera.generate_ray(x, y, u_film).map(|ray| {

@@ -328,6 +328,11 @@ pub struct RenderSection {
     pub spp: u32,
     /// Seed of every random stream.
     pub seed: u64,
+    /// Where pixel samples draw their random numbers: `"sobol"` (the default: the first draws
+    /// of each sample from the pixel's Owen-scrambled Sobol sequence, stratified over its
+    /// samples) or `"independent"` (every draw independent, as before; the pixel's sample
+    /// variance is then its error).
+    pub pixel_sampler: crate::sampling::PixelSampler,
     /// Exposure in EV relative to the automatic exposure (PNG only).
     pub exposure_ev: f64,
     /// `"single"` or `"multiple"` scattering.
@@ -398,6 +403,7 @@ impl Default for RenderSection {
             wavelength_nm: None,
             spp: 16,
             seed: 0,
+            pixel_sampler: crate::sampling::PixelSampler::Sobol,
             exposure_ev: 0.0,
         }
     }

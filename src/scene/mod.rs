@@ -87,6 +87,8 @@ pub struct RenderSettings {
     pub wavelength_nm: Option<f64>,
     /// PNG exposure offset (EV).
     pub exposure_ev: f64,
+    /// Where the pixel samples draw their random numbers.
+    pub pixel_sampler: crate::sampling::PixelSampler,
 }
 
 /// A scene ready to render: the runtime objects built from a scene file. Everything below
@@ -319,6 +321,7 @@ impl Scene {
                 seed: rs.seed,
                 wavelength_nm: rs.wavelength_nm,
                 exposure_ev: rs.exposure_ev,
+                pixel_sampler: rs.pixel_sampler,
             },
             sun,
             star_azimuth_deg,
