@@ -63,7 +63,10 @@ fn pixel_reference(s: &Scene, px: u32, py: u32, n: usize) -> f64 {
     let mut reference = 0.0;
     for i in 0..n {
         for j in 0..n {
-            let ray = s.camera.generate_ray(px, py, [0.5 * (x[i] + 1.0), 0.5 * (x[j] + 1.0)]).unwrap();
+            let ray = s
+                .camera
+                .generate_ray(px, py, [0.5 * (x[i] + 1.0), 0.5 * (x[j] + 1.0)])
+                .unwrap();
             reference += 0.25 * w[i] * w[j] * reference_single(&s.world, &ray, 500.0, DiskRule::default());
         }
     }
@@ -107,7 +110,12 @@ fn pixel_means_agree_with_the_reference() {
 fn sobol_pixel_means_agree_with_the_reference() {
     const RENDERS: usize = 24;
     let films: Vec<_> = (0..RENDERS)
-        .map(|seed| render(&pinhole(&["render.spp=1024", &format!("render.seed={}", 100 + seed)]), None))
+        .map(|seed| {
+            render(
+                &pinhole(&["render.spp=1024", &format!("render.seed={}", 100 + seed)]),
+                None,
+            )
+        })
         .collect();
     let s = pinhole(&[]);
     let (mut t2, mut claimed, mut seen) = (0.0, 0.0, 0.0);
@@ -120,7 +128,11 @@ fn sobol_pixel_means_agree_with_the_reference() {
             let var = means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (RENDERS - 1) as f64;
             let stderr = (var / RENDERS as f64).sqrt();
             let t = (mean - reference) / stderr;
-            assert!(4.0 * stderr < 0.03 * reference, "pixel ({px}, {py}): 4σ = {:.2e} of {reference:.4e}", 4.0 * stderr);
+            assert!(
+                4.0 * stderr < 0.03 * reference,
+                "pixel ({px}, {py}): 4σ = {:.2e} of {reference:.4e}",
+                4.0 * stderr
+            );
             // t with 23 degrees of freedom: |t| > 4.1 has p ≈ 4e-4 (12 pixels: 0.5 %).
             assert!(
                 t.abs() < 4.1,
@@ -134,8 +146,15 @@ fn sobol_pixel_means_agree_with_the_reference() {
     // Σt² over 12 pixels, each t² nearly chi-square with 1 degree of freedom (F(1, 23)):
     // mean 12 × 23/21 ≈ 13, below 45 but for p ≈ 1e-4.
     assert!(t2 < 45.0, "Σt² = {t2}");
-    eprintln!("Sobol: variance of a render's pixel mean {:.3e}, its sample variance claims {claimed:.3e} ({:.2}×)", seen, claimed / seen);
-    assert!(seen < claimed / 1.5, "no stratification: the means' variance {seen:.3e}, claimed {claimed:.3e}");
+    eprintln!(
+        "Sobol: variance of a render's pixel mean {:.3e}, its sample variance claims {claimed:.3e} ({:.2}×)",
+        seen,
+        claimed / seen
+    );
+    assert!(
+        seen < claimed / 1.5,
+        "no stratification: the means' variance {seen:.3e}, claimed {claimed:.3e}"
+    );
 }
 
 #[test]

@@ -137,9 +137,18 @@ mod tests {
         use crate::sampling::testing::{Chi2, sidak_alpha};
         let pairs = [(0, 1), (2, 3), (3, 4), (1, 6), (28, 31), (31, 32), (40, 41)];
         let sets: [(&str, Vec<Vec<f64>>); 3] = [
-            ("one pixel's samples", (0..20_000).map(|i| pixel_draws(7, i, 3, 42)).collect()),
-            ("pixels at sample 5", (0..20_000).map(|p| pixel_draws(p, 5, 3, 42)).collect()),
-            ("samples 65 000 … 85 000", (65_000..85_000).map(|i| pixel_draws(7, i, 3, 42)).collect()),
+            (
+                "one pixel's samples",
+                (0..20_000).map(|i| pixel_draws(7, i, 3, 42)).collect(),
+            ),
+            (
+                "pixels at sample 5",
+                (0..20_000).map(|p| pixel_draws(p, 5, 3, 42)).collect(),
+            ),
+            (
+                "samples 65 000 … 85 000",
+                (65_000..85_000).map(|i| pixel_draws(7, i, 3, 42)).collect(),
+            ),
         ];
         let alpha = sidak_alpha(0.01, pairs.len() * sets.len());
         for (what, draws) in &sets {
@@ -154,7 +163,11 @@ mod tests {
             }
         }
         // The draws fill the Sobol grid's cells of 2⁻²³: not one in a thousand lies on the grid.
-        let on_grid = sets[0].1.iter().flat_map(|d| &d[..SOBOL_DIMS as usize]).filter(|u| (*u * (1u64 << 23) as f64).fract() == 0.0);
+        let on_grid = sets[0]
+            .1
+            .iter()
+            .flat_map(|d| &d[..SOBOL_DIMS as usize])
+            .filter(|u| (*u * (1u64 << 23) as f64).fract() == 0.0);
         assert!(on_grid.count() < 20_000 * SOBOL_DIMS as usize / 1000);
     }
 
