@@ -398,6 +398,7 @@ impl Scene {
         f.render.seed = 0;
         f.render.exposure_ev = 0.0;
         f.render.mis = crate::integrator::HeroMis::Balance;
+        f.render.pixel_sampler = d.pixel_sampler;
         toml::to_string(&f).unwrap_or_default()
     }
 

@@ -58,6 +58,26 @@ fn bad_input_names_file_key_value_and_range() {
     assert!(e.starts_with("bad.toml:") && e.contains("moons"), "{e}");
 }
 
+/// `render.pixel_sampler` reaches the render settings (Sobol by default), does not change the
+/// reference's cache key, and a bad value names the key and the allowed values.
+#[test]
+fn pixel_sampler_reaches_the_render_and_is_validated() {
+    use crate::sampling::PixelSampler;
+    let sobol = Scene::load(None, &[]).unwrap();
+    let independent = Scene::load(None, &["render.pixel_sampler=independent".into()]).unwrap();
+    assert_eq!(sobol.render.pixel_sampler, PixelSampler::Sobol);
+    assert_eq!(independent.render.pixel_sampler, PixelSampler::Independent);
+    assert_eq!(sobol.reference_key(), independent.reference_key());
+    assert!(independent.to_toml().contains("pixel_sampler = \"independent\""));
+    let e = Scene::load(None, &["render.pixel_sampler=halton".into()])
+        .unwrap_err()
+        .0;
+    assert!(
+        e.contains("render.pixel_sampler") && e.contains("halton") && e.contains("sobol") && e.contains("independent"),
+        "{e}"
+    );
+}
+
 #[test]
 fn ms_estimator_reaches_the_integrator_and_is_validated() {
     let multiple = |extra: &[&str]| {
