@@ -204,7 +204,7 @@ pub fn compare(
         ];
         write_exr(&film, &dir.join(format!("{}.exr", kind.name())), &meta)?;
         panels.push((
-            format!("{} — {spp} spp, {seconds:.1} s, MAE {mae:.3e}", kind.name()),
+            format!("{}\n{spp} spp, {seconds:.1} s, MAE {mae:.3e}", kind.name()),
             to_srgb8(&film.rgb(), scale),
         ));
         let firefly_share = super::firefly_share(&film);
@@ -228,18 +228,24 @@ pub fn compare(
     let total_w = pw * panels.len() as f64 + 10.0 * (panels.len() as f64 + 1.0);
     let mut svg = format!(
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{total_w}" height="{}" font-family="DejaVu Sans, sans-serif" font-size="13"><rect width="100%" height="100%" fill="white"/>"#,
-        ph + 40.0
+        ph + 56.0
     );
     for (i, (label, rgb)) in panels.iter().enumerate() {
         let x = 10.0 + i as f64 * (pw + 10.0);
         let png = crate::film::png_io::encode_png(w, h, rgb)?;
         let b64 = base64::engine::general_purpose::STANDARD.encode(png);
         svg.push_str(&format!(
-            r#"<image x="{x}" y="8" width="{pw}" height="{ph}" style="image-rendering:pixelated" href="data:image/png;base64,{b64}"/><text x="{}" y="{}" text-anchor="middle">{}</text>"#,
-            x + pw / 2.0,
-            ph + 28.0,
-            label.replace('&', "&amp;").replace('<', "&lt;")
+            r#"<image x="{x}" y="8" width="{pw}" height="{ph}" style="image-rendering:pixelated" href="data:image/png;base64,{b64}"/>"#
         ));
+        // The technique's name, and its figures on a line of their own (panels may be narrow).
+        for (j, line) in label.lines().enumerate() {
+            svg.push_str(&format!(
+                r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+                x + pw / 2.0,
+                ph + 28.0 + 16.0 * j as f64,
+                line.replace('&', "&amp;").replace('<', "&lt;")
+            ));
+        }
     }
     svg.push_str("</svg>");
     svg_to_png(&svg, &dir.join("compare.png"))?;
