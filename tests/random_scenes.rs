@@ -43,7 +43,8 @@ const MIN_HITS: u64 = 200;
 const MAX_TAU: f64 = 8.0;
 
 const SAMPLERS: [&str; 4] = ["free-flight", "nds", "shadow-aware", "shadow-aware-product"];
-const ESTIMATORS: [&str; 4] = ["baseline", "star-directed", "guided", "twilight"];
+/// `auto` included: its choice (the zenith column's lit share) is computed on every random world.
+const ESTIMATORS: [&str; 5] = ["auto", "baseline", "star-directed", "guided", "twilight"];
 
 /// A log-uniform draw between `a` and `b`.
 fn log_uniform(a: f64, b: f64) -> impl Strategy<Value = f64> {
@@ -126,8 +127,8 @@ fn case() -> impl Strategy<Value = Case> {
     let camera = (log_uniform(1.0, 3e6), -90.0f64..90.0, 0.0f64..360.0);
     let render = (
         proptest::bool::ANY,
-        0usize..4,
-        0usize..4,
+        0..SAMPLERS.len(),
+        0..ESTIMATORS.len(),
         1u32..7,
         proptest::bool::ANY,
         proptest::bool::ANY,
