@@ -1,6 +1,7 @@
 //! OpenEXR output (and input, for round trips) via the `exr` crate: 32-bit float channels
 //! `R, G, B` (linear sRGB / Rec. 709 primaries, the radiometric units of the scene) and the
-//! per-pixel standard error of the mean as `stderr.R, stderr.G, stderr.B`, plus a sample-count
+//! per-pixel standard error of the mean as `stderr.R, stderr.G, stderr.B` (from the sample
+//! variance: with the Sobol pixel sampler an overstatement, see `Stream::pixel`), plus a sample-count
 //! channel `spp` and, for spectral renders, the luminance `Y` in cd/m² (`K_m ∫ L ȳ dλ`, CIE 1931;
 //! absolute for a star with the solar spectrum); multiple-scattering renders add the layers `direct.R/G/B` (a light seen
 //! directly), `single.R/G/B` (light scattered once) and `multiple.R/G/B` (more often), each

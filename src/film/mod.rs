@@ -57,7 +57,9 @@ impl PixelStats {
         }
     }
 
-    /// Standard error of the mean per channel (0 with fewer than two samples).
+    /// Standard error of the mean per channel (0 with fewer than two samples), from the sample
+    /// variance: exact in expectation for independent samples, an overstatement for the
+    /// stratified ones of the Sobol pixel sampler.
     pub fn stderr(&self) -> [f64; 3] {
         if self.n < 2 {
             return [0.0; 3];
