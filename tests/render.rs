@@ -40,7 +40,7 @@ fn every_scene_file_renders() {
 /// The 4 × 3 monochromatic pinhole scene of the pixel tests (narrow field of view, fig5's
 /// atmosphere, single scattering at 500 nm) with `extra` overrides.
 fn pinhole(extra: &[&str]) -> Scene {
-    let mut o: Vec<String> = [
+    let base = [
         "camera.type=pinhole",
         "camera.fov_deg=20",
         "camera.pitch_deg=8",
@@ -49,11 +49,14 @@ fn pinhole(extra: &[&str]) -> Scene {
         "camera.height=3",
         "render.wavelength_nm=500",
         "star.irradiance=unit",
-    ]
-    .map(String::from)
-    .to_vec();
-    o.extend(extra.iter().map(|e| e.to_string()));
-    Scene::load(Some(std::path::Path::new("scenes/fig5.toml")), &o).unwrap()
+    ];
+    load_with(Some("scenes/fig5.toml"), &base, extra)
+}
+
+/// Scene `path` (the built-in default without one) with the overrides `base`, then `extra`.
+fn load_with(path: Option<&str>, base: &[&str], extra: &[&str]) -> Scene {
+    let o: Vec<String> = base.iter().chain(extra).map(|s| s.to_string()).collect();
+    Scene::load(path.map(std::path::Path::new), &o).unwrap()
 }
 
 /// The single-scattering reference of pixel `(px, py)`, integrated over the pixel (`n` × `n`
@@ -218,7 +221,7 @@ fn assert_films_agree(a: &[dusk::film::PixelStats], b: &[dusk::film::PixelStats]
 /// A small pinhole view towards a large (10°) star above the horizon: the camera sees its disk,
 /// and phase-sampled escapes into it carry much of the once-scattered light.
 fn star_view(extra: &[&str]) -> Scene {
-    let mut o: Vec<String> = [
+    let base = [
         "camera.type=pinhole",
         "camera.fov_deg=60",
         "camera.pitch_deg=12",
@@ -227,12 +230,8 @@ fn star_view(extra: &[&str]) -> Scene {
         "star.elevation_deg=12",
         "star.angular_radius_deg=10",
         "render.max_depth=16",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    o.extend(extra.iter().map(|s| s.to_string()));
-    Scene::load(None, &o).unwrap()
+    ];
+    load_with(None, &base, extra)
 }
 
 /// The `single.*` layer of a multiple-scattering render (NEE at the first vertex plus
