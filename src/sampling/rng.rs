@@ -135,7 +135,20 @@ mod tests {
     #[test]
     fn pixel_streams_are_uniform() {
         use crate::sampling::testing::{Chi2, sidak_alpha};
-        let pairs = [(0, 1), (2, 3), (3, 4), (1, 6), (28, 31), (31, 32), (40, 41)];
+        // Within a block, across neighbouring blocks (also the same coordinate of two blocks:
+        // blocks scrambled alike would put these on the diagonal), and past the Sobol dimensions.
+        let pairs = [
+            (0, 1),
+            (2, 3),
+            (3, 4),
+            (1, 6),
+            (0, 4),
+            (1, 5),
+            (0, 28),
+            (28, 31),
+            (31, 32),
+            (40, 41),
+        ];
         let sets: [(&str, Vec<Vec<f64>>); 3] = [
             (
                 "one pixel's samples",
@@ -162,6 +175,27 @@ mod tests {
                 );
             }
         }
+        // Samples i and i + 2¹⁶ of one pixel come from scrambles of their own: their first draws
+        // are independent (a sequence that repeated after 2¹⁶ would put them on the diagonal).
+        let wrapped: Vec<[f64; 2]> = (0..20_000)
+            .map(|i| [sets[0].1[i][0], pixel_draws(7, i as u64 + 65_536, 3, 1)[0]])
+            .collect();
+        Chi2::new([0.0, 1.0], [0.0, 1.0], 13, 13).assert_fits(&wrapped, |_, _| 1.0, 0.01, "samples i and i + 2^16");
+        // Each Sobol coordinate's mean over 2¹⁴ samples of a pixel is 0.5 to within 1e-3 (a
+        // scrambled net's mean errs by about 1/n; independent draws' by 2.3e-3): a draw scaled
+        // or shifted by a few per mille fails.
+        let n = 1 << 14;
+        let draws: Vec<Vec<f64>> = (0..n).map(|i| pixel_draws(9, i, 4, SOBOL_DIMS as usize)).collect();
+        for d in 0..SOBOL_DIMS as usize {
+            let mean = draws.iter().map(|v| v[d]).sum::<f64>() / n as f64;
+            assert!((mean - 0.5).abs() < 1e-3, "draw {d}: mean {mean} over {n} samples");
+        }
+        // The fill of the 2⁻²³ cells is uniform: the draws' position inside their cell.
+        let cells: Vec<[f64; 2]> = draws
+            .iter()
+            .flat_map(|v| v.iter().map(|u| [(u * (1u64 << 23) as f64).fract(), 0.0]))
+            .collect();
+        Chi2::line([0.0, 1.0], 31).assert_fits(&cells, |_, _| 1.0, 0.01, "position inside the 2^-23 cell");
         // The draws fill the Sobol grid's cells of 2⁻²³: not one in a thousand lies on the grid.
         let on_grid = sets[0]
             .1
