@@ -750,7 +750,7 @@ impl RadianceGuide {
     /// The four nodes around `x` (flat indices) and their bilinear weights, for a light along
     /// `axis`; with `x`'s local frame.
     #[inline]
-    fn neighbours(&self, x: DVec3, axis: DVec3) -> ([usize; 4], [f64; 4], Frame) {
+    fn neighbours(&self, x: DVec3, axis: DVec3) -> Blend {
         let r = x.length();
         let up = x / r;
         let h = (r - self.ground_radius).max(0.0);
@@ -857,13 +857,7 @@ impl RadianceGuide {
     /// One light's distribution of the kind `which` and the nodes around `x` that blend it
     /// (indices into it, weights, `x`'s local frame).
     #[inline]
-    fn distribution<'a>(
-        &self,
-        which: Directions,
-        lg: &'a LightGuide,
-        x: DVec3,
-        axis: DVec3,
-    ) -> (&'a CellDistribution, ([usize; 4], [f64; 4], Frame)) {
+    fn distribution<'a>(&self, which: Directions, lg: &'a LightGuide, x: DVec3, axis: DVec3) -> Blended<'a> {
         match which {
             Directions::Medium => (&lg.directions, self.neighbours(x, axis)),
             Directions::Ground => (&lg.ground, self.ground_neighbours(x, axis)),
@@ -876,16 +870,12 @@ impl RadianceGuide {
     /// ground `∫ L μ dω`), over the lights' sum — so that the mixture of the lights'
     /// distributions follows their radiance together. The world's pmf where no light's table
     /// holds any; with one light, its share is 1.
-    #[allow(clippy::type_complexity)]
     fn light_mixture<'a>(
         &'a self,
         which: Directions,
         world: &World,
         x: DVec3,
-    ) -> (
-        [Option<(&'a CellDistribution, ([usize; 4], [f64; 4], Frame))>; MAX_LIGHTS],
-        [f64; MAX_LIGHTS],
-    ) {
+    ) -> ([Option<Blended<'a>>; MAX_LIGHTS], [f64; MAX_LIGHTS]) {
         let mut dists = [None; MAX_LIGHTS];
         let mut w = [0.0; MAX_LIGHTS];
         for (li, lg) in self.lights.iter().enumerate() {
@@ -945,7 +935,7 @@ impl RadianceGuide {
     /// The two lowest nodes around a ground point `x` (indices into the ground's
     /// distribution, padded to four with weight 0), their weights and `x`'s local frame.
     #[inline]
-    fn ground_neighbours(&self, x: DVec3, axis: DVec3) -> ([usize; 4], [f64; 4], Frame) {
+    fn ground_neighbours(&self, x: DVec3, axis: DVec3) -> Blend {
         let up = x.normalize();
         let (j0, w) = self.star_angle_cell(up, axis);
         ([j0, j0 + 1, j0, j0 + 1], [1.0 - w, w, 0.0, 0.0], local_frame(up, axis))
@@ -1113,6 +1103,13 @@ impl SegmentImportance {
         (self.v[b] + x * (self.v[b + 1] - self.v[b])) / total
     }
 }
+
+/// The nodes that blend the guide at a point, their weights, and the frame of the point's
+/// directions (about the vertical, azimuth from the light).
+type Blend = ([usize; 4], [f64; 4], Frame);
+
+/// A light's direction cells of one kind and the blend of their nodes at a point.
+type Blended<'a> = (&'a CellDistribution, Blend);
 
 /// The axis light `li`'s table is read about: the light's direction in `world` (the table
 /// depends on the star only through it, so a guide reused after the star moved — a sweep —

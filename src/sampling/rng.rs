@@ -123,10 +123,14 @@ mod tests {
         assert!((mean - 0.5).abs() < 4.0 * (1.0 / 12.0 / 1e5f64).sqrt());
     }
 
+    /// The first `n` draws of `st`.
+    fn draws(mut st: Stream, n: usize) -> Vec<f64> {
+        (0..n).map(|_| st.uniform()).collect()
+    }
+
     /// The first `n` draws of sample `index`'s pixel stream.
     fn pixel_draws(pixel: u64, index: u64, seed: u64, n: usize) -> Vec<f64> {
-        let mut st = Stream::pixel(pixel, index, seed);
-        (0..n).map(|_| st.uniform()).collect()
+        draws(Stream::pixel(pixel, index, seed), n)
     }
 
     /// Over one pixel's samples, over pixels at one sample index, and past the sequence's
@@ -219,12 +223,12 @@ mod tests {
                 .map(|p| {
                     let est = (0..256u64)
                         .map(|i| {
-                            let d = if pixel_stream {
-                                pixel_draws(p, i, 11, 36)
+                            let st = if pixel_stream {
+                                Stream::pixel(p, i, 11)
                             } else {
-                                let mut st = Stream::new(p, i, 11);
-                                (0..36).map(|_| st.uniform()).collect()
+                                Stream::new(p, i, 11)
                             };
+                            let d = draws(st, 36);
                             inside(d[dims.0], d[dims.1])
                         })
                         .sum::<f64>()
