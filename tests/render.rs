@@ -102,20 +102,22 @@ fn pixel_means_agree_with_the_reference() {
     assert!(z2 < 32.9, "Σz² = {z2}");
 }
 
-/// The Sobol pixel sampler (the default) is unbiased and stratifies: 24 renders of 1024 spp with
-/// seeds of their own (independent scrambles, so their pixel means are independent) are
-/// pooled per pixel, and the pooled mean is compared with the reference by the spread of the
-/// 24 means (a t-score with 23 degrees of freedom), with 4σ under 3 % of the value (0.5–2 %; the reference
-/// integrated over the pixel by a 6 × 6 rule, as the 2 × 2 rule is 1 % off in the lowest row). The
-/// spread is below what the renders' own sample variance claims (which assumes independent
-/// draws): stratification reached the render loop.
-#[test]
-fn sobol_pixel_means_agree_with_the_reference() {
+/// `RENDERS` renders of the pinhole scene at `spp` with seeds of their own (so their pixel means
+/// are independent), under `pixel_sampler`, pooled per pixel and compared with the reference by
+/// the spread of the means (a t-score with `RENDERS − 1` degrees of freedom; 4σ under 3 % of
+/// the value; the reference integrated over the pixel by a 6 × 6 rule, as the 2 × 2 rule is 1 %
+/// off in the lowest row). Returns Σt² over the 12 pixels, the summed variance of a render's
+/// pixel means over the seeds, and the summed variance a render's own sample variance claims.
+fn pooled_over_seeds(pixel_sampler: &str, spp: u32) -> (f64, f64, f64) {
     const RENDERS: usize = 24;
     let films: Vec<_> = (0..RENDERS)
         .map(|seed| {
             render(
-                &pinhole(&["render.spp=1024", &format!("render.seed={}", 100 + seed)]),
+                &pinhole(&[
+                    &format!("render.spp={spp}"),
+                    &format!("render.seed={}", 100 + seed),
+                    &format!("render.pixel_sampler={pixel_sampler}"),
+                ]),
                 None,
             )
         })
@@ -133,30 +135,57 @@ fn sobol_pixel_means_agree_with_the_reference() {
             let t = (mean - reference) / stderr;
             assert!(
                 4.0 * stderr < 0.03 * reference,
-                "pixel ({px}, {py}): 4σ = {:.2e} of {reference:.4e}",
+                "{pixel_sampler}, pixel ({px}, {py}): 4σ = {:.2e} of {reference:.4e}",
                 4.0 * stderr
             );
             // t with 23 degrees of freedom: |t| > 4.1 has p ≈ 4e-4 (12 pixels: 0.5 %).
             assert!(
                 t.abs() < 4.1,
-                "pixel ({px}, {py}): Sobol {mean:.6e} ± {stderr:.1e}, reference {reference:.6e} (t = {t:.2})"
+                "{pixel_sampler}, pixel ({px}, {py}): {mean:.6e} ± {stderr:.1e}, reference {reference:.6e} (t = {t:.2})"
             );
             t2 += t * t;
             seen += var;
             claimed += films.iter().map(|f| f.pixels[i].stderr()[1].powi(2)).sum::<f64>() / RENDERS as f64;
         }
     }
+    eprintln!(
+        "{pixel_sampler}: variance of a render's pixel mean {seen:.3e}, its sample variance claims {claimed:.3e} ({:.2}×)",
+        claimed / seen
+    );
+    (t2, seen, claimed)
+}
+
+/// The Sobol pixel sampler (the default) is unbiased and stratifies: 24 renders of 1024 spp
+/// agree with the reference pixel by pixel ([`pooled_over_seeds`]), and the spread of their
+/// means is below what the renders' own sample variance claims (which assumes independent
+/// draws): stratification reached the render loop.
+#[test]
+fn sobol_pixel_means_agree_with_the_reference() {
+    let (t2, seen, claimed) = pooled_over_seeds("sobol", 1024);
     // Σt² over 12 pixels, each t² nearly chi-square with 1 degree of freedom (F(1, 23)):
     // mean 12 × 23/21 ≈ 13, below 45 but for p ≈ 1e-4.
     assert!(t2 < 45.0, "Σt² = {t2}");
-    eprintln!(
-        "Sobol: variance of a render's pixel mean {:.3e}, its sample variance claims {claimed:.3e} ({:.2}×)",
-        seen,
-        claimed / seen
-    );
     assert!(
         seen < claimed / 1.5,
         "no stratification: the means' variance {seen:.3e}, claimed {claimed:.3e}"
+    );
+}
+
+/// `render.pixel_sampler = "independent"` reaches the render loop with independent draws: 24
+/// renders of 4096 spp agree with the reference ([`pooled_over_seeds`]) and the spread of their
+/// means is what each render's sample variance claims, within 0.6–1.6× (12 pixels × 23 degrees
+/// of freedom, the pixels' variances unequal: the ratio's standard deviation is about 10 %;
+/// measured 1.18×). A render loop that handed
+/// `"independent"` the Sobol streams would show a spread 5–20× below the claim (the Sobol
+/// test's, measured 20× at 1024 spp); one that shared draws between samples, above it.
+#[test]
+fn independent_pixel_samples_are_independent() {
+    let (t2, seen, claimed) = pooled_over_seeds("independent", 4096);
+    assert!(t2 < 45.0, "Σt² = {t2}");
+    let ratio = claimed / seen;
+    assert!(
+        (0.6..1.6).contains(&ratio),
+        "independent draws: the means' variance {seen:.3e}, their sample variance claims {claimed:.3e} ({ratio:.2}×)"
     );
 }
 
