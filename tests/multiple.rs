@@ -450,3 +450,36 @@ fn guided_agrees_with_the_baseline_under_two_lights() {
     ));
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// The guide's nodes start at the ground's surface, not at the declared lowest terrain (which
+/// only widens the shadow cylinder, and so changes no radiance): under
+/// `planet.lowest_elevation_m = −8848` (the Everest cylinder) the guided estimate of the dusk
+/// ground seen from 1 m (20° down, away from the star, where the guide's lowest nodes draw the
+/// ground's bounce) agrees with the guided estimate without declared terrain (Welch, different
+/// seeds, 4σ of the difference at most 3 % of the value; that one agrees with the baseline in
+/// `guided_agrees_with_the_baseline`), and its relative variance is within 4× of it (measured
+/// 1.3–2×: the wider cylinder costs some; with the nodes from 8.8 km below the surface, as
+/// before, 14×).
+#[test]
+fn the_guide_stands_on_the_surface_under_a_conservative_cylinder() {
+    let (el, az, n) = (-20.0, 180.0, 250_000);
+    let guided = ["render.ms_estimator=guided"];
+    let everest = ["planet.lowest_elevation_m=-8848", "render.ms_estimator=guided"];
+    let g = probe(&guided_scene(-5.711, 1.0, 901, &everest), el, az, 550.0, n);
+    let plain = probe(&guided_scene(-5.711, 1.0, 902, &guided), el, az, 550.0, n);
+    let rel_var = |p: &dusk::probe::ProbeResult| (p.stderr / p.radiance).powi(2) * p.samples as f64;
+    let ratio = rel_var(&g) / rel_var(&plain);
+    println!(
+        "relative variance per path: {:.3} under the Everest cylinder, {:.3} without ({ratio:.2}×)",
+        rel_var(&g),
+        rel_var(&plain)
+    );
+    assert!(
+        ratio < 4.0,
+        "the guide lost the lower air under the Everest cylinder: {ratio:.2}× the variance"
+    );
+    let line = "the dusk ground";
+    if let Some(msg) = against(line, "under the Everest cylinder", &g, "without", &plain, 0.03) {
+        panic!("{msg}");
+    }
+}

@@ -372,6 +372,12 @@ impl PreparedDistance {
         let tau = self.tau_before[i] + Atmosphere::tau_from_columns(&col, k);
         let (r, _) = crate::math::ray::radius_mu(r0, mu0, t);
         let (_, sigma_t) = atm.sigma_at(r, k);
+        // A draw next to a piece's far end that rounds onto the atmosphere's top edge (ξ ≈ 1 on
+        // a segment that leaves the air) lands where the densities end: it has no density and
+        // no light to give, so it gives no sample (a set of measure zero: no bias).
+        if r >= atm.top_radius && !(sigma_t[0] > 0.0) {
+            return None;
+        }
         let pdf = SampledSpectrum::from_fn(|j| self.density_in(i, j, sigma_t[j], tau[j]));
         debug_assert!(pdf.is_finite() && pdf[0] > 0.0, "distance pdf {pdf:?} at t = {t}");
         Some(DistanceSample { t, pdf, tau, sigma_t })

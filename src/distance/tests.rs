@@ -356,3 +356,46 @@ fn fine_product_follows_the_scattering_albedo() {
     println!("relative variance of the distance weight: plain {plain:.4}, fine {fine:.4}");
     assert!(fine < 0.15 && fine * 6.0 < plain, "plain {plain:.4}, fine {fine:.4}");
 }
+
+/// A draw at the far end of a segment that leaves the atmosphere (the uniform number next to 1,
+/// the last piece ending on the top edge) lands where the densities end: the sampler gives no
+/// sample there rather than one of zero density (the debug assertion at the source held the
+/// latter a defect; the Everest-cylinder test met it at 250 000 paths). Every sample returned
+/// for uniform numbers 1 − 2⁻ᵏ, k = 1…53, on rays from the ground and from 10 km up to the top
+/// lies inside the atmosphere with a positive density, for every sampler and for the lanes'
+/// wavelengths as a set.
+#[test]
+fn a_draw_on_the_top_edge_gives_no_sample() {
+    let s = scene();
+    let atm = &s.world.atmosphere;
+    let wl = SampledWavelengths::monochromatic(550.0);
+    let k = atm.coefficients(&wl);
+    let mut checked = 0;
+    for alt in [1.0, 10_000.0] {
+        let o = DVec3::new(0.0, 0.0, atm.planet_radius + alt);
+        for el in (0..60).map(|e| 0.25 + 1.5 * e as f64) {
+            for az in (0..12).map(|a| 30.0 * a as f64) {
+                let ray = Ray::new(o, s.view_direction(el, az));
+                let iv = s.world.interval(&ray).unwrap();
+                for kind in DistanceSamplerKind::ALL {
+                    let prep =
+                        PreparedDistance::new(kind, atm, &k, &ray, iv, s.star().direction(), s.world.shadow_radius());
+                    for e in 1..=53 {
+                        let u = 1.0 - (-(e as f64)).exp2();
+                        if let Some(d) = prep.sample(atm, &k, &ray, u) {
+                            assert!(
+                                d.pdf[0] > 0.0 && d.pdf.is_finite(),
+                                "{kind}, {alt} m, ({el}°, {az}°), u = 1 − 2^-{e}: t = {}, r − top = {:.3e}, pdf {:?}",
+                                d.t,
+                                ray.at(d.t).length() - atm.top_radius,
+                                d.pdf
+                            );
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 1000, "only {checked} samples");
+}

@@ -70,6 +70,17 @@ impl Ground {
         }
     }
 
+    /// The lowest radius of the surface that paths meet, where the air begins: the sphere's
+    /// radius (its declared lowest terrain widens the shadow cylinder, [`Ground::min_radius`],
+    /// and nothing else; a heightfield would give its lowest point). Tables over altitude (the
+    /// radiance guide's nodes) start here, so that none lies inside the planet.
+    #[inline]
+    pub fn surface_radius(&self) -> f64 {
+        match self {
+            Ground::Sphere(g) => g.radius,
+        }
+    }
+
     /// The radius of the cylinder that is the planet's exact shadow under parallel light (for
     /// the deterministic reference, which integrates only the truly lit parts of a ray).
     #[inline]

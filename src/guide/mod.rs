@@ -261,7 +261,7 @@ impl RadianceGuide {
             "bad guide resolution {res:?}"
         );
         let atm = &world.atmosphere;
-        let ground_radius = world.ground.min_radius();
+        let ground_radius = world.ground.surface_radius();
         let top_radius = atm.top_radius;
         let log_span = ((top_radius - ground_radius) / ALTITUDE_SCALE).ln_1p();
         let mu_edges: Vec<f64> = (0..=res.cosines)
@@ -427,7 +427,7 @@ impl RadianceGuide {
         (self.mu_edges[j + 1] - self.mu_edges[j]) * 2.0 * PI / self.res.azimuths as f64
     }
 
-    /// Altitude of node `i` (m above the ground's lowest radius).
+    /// Altitude of node `i` (m above the ground's surface, [`crate::ground::Ground::surface_radius`]).
     #[inline]
     fn node_altitude(&self, i: usize) -> f64 {
         let u = i as f64 / (self.res.altitudes - 1) as f64;

@@ -43,7 +43,7 @@ fn line_ray(world: &World, &(h, dist, el, az): &(f64, f64, f64, f64)) -> Ray {
 fn point(world: &World, h: f64, ang: f64) -> DVec3 {
     let s = world.lights()[0].direction();
     let east = DVec3::new(s.x, s.y, 0.0).normalize();
-    (DVec3::Z * ang.cos() + east * ang.sin()) * (world.ground.min_radius() + h)
+    (DVec3::Z * ang.cos() + east * ang.sin()) * (world.ground.surface_radius() + h)
 }
 
 /// The guide's sampler against its own density, binned in `(μ, φ)` about the local zenith
