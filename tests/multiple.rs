@@ -349,7 +349,9 @@ fn guided_agrees_with_the_baseline() {
 /// star, and on the ground seen from 1 m, where the ground's bounce then draws every guided
 /// direction into the ground) or with half of its azimuths zeroed (at −12° from the ground, 10°
 /// above the horizon towards the star), the guided estimate agrees with the correct guide's (Welch, different
-/// seeds, 4σ of the difference at most 12 % of the value). (The flipped table at −12°, 10°
+/// seeds, 4σ of the difference at most 4 % of the value: measured 0.4 %, 2.2 % and, on the
+/// ground, where the flipped table's tail needs a million paths, 2.5 %; 6 % with the 200 000 of
+/// before, under a bound of 12 %). (The flipped table at −12°, 10°
 /// towards the star, had 6.6× the correct guide's standard error: too noisy for a test with
 /// power at CI cost, hence the two lines above.)
 #[test]
@@ -359,7 +361,7 @@ fn a_wrong_guide_changes_the_variance_not_the_mean() {
     let cases = [
         (Corruption::FlipCosine, -5.711, 10_000.0, 2.0, 200_000),
         (Corruption::ZeroHalf, -12.0, 1.0, 10.0, 400_000),
-        (Corruption::FlipCosine, -5.711, 1.0, -20.0, 200_000),
+        (Corruption::FlipCosine, -5.711, 1.0, -20.0, 1_000_000),
     ];
     for (k, &(how, star, alt, el, n)) in cases.iter().enumerate() {
         // Every vertex guided (the default), so that the table matters as much as it can.
@@ -378,7 +380,7 @@ fn a_wrong_guide_changes_the_variance_not_the_mean() {
         });
         let b = probe(&bad, el, 0.0, 550.0, n);
         let line = format!("{how:?} at {star}°");
-        if let Some(msg) = against(&line, "wrong guide", &b, "correct guide", &reference, 0.12) {
+        if let Some(msg) = against(&line, "wrong guide", &b, "correct guide", &reference, 0.04) {
             panic!("{msg}");
         }
     }
