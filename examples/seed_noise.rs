@@ -5,7 +5,7 @@
 //! largest `e²` (the fireflies), and the image's mean. Used for the README's equal-time
 //! figures where no long reference render exists.
 
-use dusk::film::exr_io::read_exr_all_channels;
+use dusk::film::exr_io::read_exr_channels;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -16,15 +16,8 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     };
     let rgb = |p: &str| -> Result<Vec<[f64; 3]>, String> {
-        let ch = read_exr_all_channels(Path::new(p)).map_err(|e| e.to_string())?;
-        let get = |n: &str| {
-            ch.iter()
-                .find(|(name, _)| name == n)
-                .map(|(_, v)| v.clone())
-                .ok_or(format!("{p}: no channel {n}"))
-        };
-        let (r, g, b) = (get("R")?, get("G")?, get("B")?);
-        Ok((0..r.len()).map(|i| [r[i] as f64, g[i] as f64, b[i] as f64]).collect())
+        let ch = read_exr_channels(Path::new(p), &["R", "G", "B"]).map_err(|e| format!("{p}: {e}"))?;
+        Ok((0..ch[0].len()).map(|i| [0, 1, 2].map(|c| ch[c][i] as f64)).collect())
     };
     let (pa, pb) = match (rgb(a), rgb(b)) {
         (Ok(x), Ok(y)) if x.len() == y.len() => (x, y),

@@ -13,7 +13,7 @@
 //! cargo run --release --example seed_variance -- g1.exr g2.exr … g8.exr
 //! ```
 
-use dusk::film::exr_io::read_exr_all_channels;
+use dusk::film::exr_io::read_exr_channels;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -23,20 +23,13 @@ struct Image {
 }
 
 fn read(p: &str) -> Result<Image, String> {
-    let ch = read_exr_all_channels(Path::new(p)).map_err(|e| e.to_string())?;
-    let get = |n: &str| {
-        ch.iter()
-            .find(|(name, _)| name == n)
-            .map(|(_, v)| v.clone())
-            .ok_or(format!("{p}: no channel {n}"))
-    };
-    let (r, g, b) = (get("R")?, get("G")?, get("B")?);
-    let (sr, sg, sb) = (get("stderr.R")?, get("stderr.G")?, get("stderr.B")?);
+    let names = ["R", "G", "B", "stderr.R", "stderr.G", "stderr.B"];
+    let ch = read_exr_channels(Path::new(p), &names).map_err(|e| format!("{p}: {e}"))?;
     let sq = |x: f32| (x as f64) * (x as f64);
     Ok(Image {
-        rgb: (0..r.len()).map(|i| [r[i] as f64, g[i] as f64, b[i] as f64]).collect(),
-        var: (0..r.len())
-            .map(|i| (sq(sr[i]) + sq(sg[i]) + sq(sb[i])) / 3.0)
+        rgb: (0..ch[0].len()).map(|i| [0, 1, 2].map(|c| ch[c][i] as f64)).collect(),
+        var: (0..ch[0].len())
+            .map(|i| (3..6).map(|c| sq(ch[c][i])).sum::<f64>() / 3.0)
             .collect(),
     })
 }
