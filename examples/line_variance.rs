@@ -5,7 +5,8 @@
 //! the total and of each part, the cost per path and the efficiency 1/(relative variance × time
 //! per path), and how heavy the multiple scattering's tail is: the share of its variance carried
 //! by the paths with the largest 0.1 % and 1 % of squared deviations. With
-//! `--set render.wavelength_nm=NM` every path is at that one wavelength (radiance, not ȳ-weighted).
+//! `--set render.wavelength_nm=NM` every path is at that one wavelength (its radiance, as a
+//! monochromatic render's pixel gets it; not comparable with the ȳ-weighted figures).
 //! The tool behind the README's spectral band analysis.
 //!
 //! ```text
@@ -96,8 +97,11 @@ fn main() {
             let m = mean(k);
             values.iter().map(|v| (v[k] - m).powi(2)).collect()
         };
-        // Relative standard deviation per path.
-        let rel = |k: usize| (sq_dev(k).iter().sum::<f64>() / (n - 1.0)).sqrt() / mean(k);
+        // Relative standard deviation per path (0 for a part that is 0 on every path).
+        let rel = |k: usize| {
+            let sd = (sq_dev(k).iter().sum::<f64>() / (n - 1.0)).sqrt();
+            if sd > 0.0 { sd / mean(k) } else { 0.0 }
+        };
         let total = rel(0);
         println!(
             "{est}: mean {:.4e}, relative std per path {total:.3} (single {:.3e}: {:.3}, multiple {:.3e}: {:.3}), \
@@ -114,10 +118,14 @@ fn main() {
         dev.sort_by(|a, b| b.total_cmp(a));
         let all: f64 = dev.iter().sum();
         let top = |f: f64| dev[..((n * f).ceil() as usize).max(1)].iter().sum::<f64>() / all;
-        println!(
-            "  multiple scattering's variance: {:.3} in the top 0.1 % of paths, {:.3} in the top 1 %",
-            top(0.001),
-            top(0.01)
-        );
+        if all > 0.0 {
+            println!(
+                "  multiple scattering's variance: {:.3} in the top 0.1 % of paths, {:.3} in the top 1 %",
+                top(0.001),
+                top(0.01)
+            );
+        } else {
+            println!("  no multiple scattering on this line");
+        }
     }
 }

@@ -6,7 +6,8 @@
 //! estimate a single render gives) and the firefly share, the share of the summed variance in
 //! the 0.1 % brightest pixels (by the seeds' mean luminance) as `dusk compare` defines it,
 //! computed both ways, and the true variance of a pixel among the brightest 0.1 % and among the
-//! rest; then each render's own firefly share. Used for the README's fig8 firefly figures.
+//! rest; then each render's own firefly share (its own brightest pixels, its own `stderr`, as
+//! `dusk compare` computes it). Used for the README's fig8 firefly figures.
 //!
 //! ```text
 //! dusk render scenes/fig8.toml --width 128 --height 64 --spp 90 --seed 1 --out g1   # … seeds 1–8
@@ -14,6 +15,7 @@
 //! ```
 
 use dusk::film::exr_io::read_exr_channels;
+use dusk::film::tonemap::luminance;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -78,9 +80,12 @@ fn main() -> ExitCode {
     let own_var: Vec<f64> = (0..len)
         .map(|i| images.iter().map(|im| im.var[i]).sum::<f64>() / k)
         .collect();
-    let lum = |p: [f64; 3]| 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
-    let mut order: Vec<usize> = (0..len).collect();
-    order.sort_by(|&a, &b| lum(mean[b]).total_cmp(&lum(mean[a])));
+    let brightest_first = |rgb: &[[f64; 3]]| {
+        let mut order: Vec<usize> = (0..len).collect();
+        order.sort_by(|&a, &b| luminance(rgb[b]).total_cmp(&luminance(rgb[a])));
+        order
+    };
+    let order = brightest_first(&mean);
     let avg = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     println!(
         "{} renders: mean variance over seeds {:.4e}, mean own stderr² {:.4e} (ratio {:.3}); firefly share over seeds {:.4}, from own stderr {:.4}",
@@ -95,8 +100,13 @@ fn main() -> ExitCode {
     let top = order[..k].iter().map(|&i| true_var[i]).sum::<f64>() / k as f64;
     let rest = order[k..].iter().map(|&i| true_var[i]).sum::<f64>() / (len - k) as f64;
     println!("  variance over seeds: the brightest 0.1 % {top:.4e} a pixel, the rest {rest:.4e} a pixel");
-    for im in &images {
-        println!("  one render's own firefly share {:.4}", share(&im.var, &order));
-    }
+    let own: Vec<String> = images
+        .iter()
+        .map(|im| format!("{:.4}", share(&im.var, &brightest_first(&im.rgb))))
+        .collect();
+    println!(
+        "  each render's own firefly share (as dusk compare computes it): {}",
+        own.join(", ")
+    );
     ExitCode::SUCCESS
 }

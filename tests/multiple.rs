@@ -358,12 +358,16 @@ fn guided_agrees_with_the_baseline() {
 fn a_wrong_guide_changes_the_variance_not_the_mean() {
     use dusk::guide::Corruption;
     use dusk::integrator::{Guided, Integrator};
+    // The corruption, the star, the camera's altitude, the view's elevation, the paths, and the
+    // least ratio of the wrong guide's relative variance to the correct one's (on the ground the
+    // flipped table sends every guided bounce into the ground: measured 17×; elsewhere the
+    // phase function's share keeps it near 1, measured 1.3× and 1.0×).
     let cases = [
-        (Corruption::FlipCosine, -5.711, 10_000.0, 2.0, 200_000),
-        (Corruption::ZeroHalf, -12.0, 1.0, 10.0, 400_000),
-        (Corruption::FlipCosine, -5.711, 1.0, -20.0, 1_000_000),
+        (Corruption::FlipCosine, -5.711, 10_000.0, 2.0, 200_000, 0.0),
+        (Corruption::ZeroHalf, -12.0, 1.0, 10.0, 400_000, 0.0),
+        (Corruption::FlipCosine, -5.711, 1.0, -20.0, 1_000_000, 4.0),
     ];
-    for (k, &(how, star, alt, el, n)) in cases.iter().enumerate() {
+    for (k, &(how, star, alt, el, n, least)) in cases.iter().enumerate() {
         // Every vertex guided (the default), so that the table matters as much as it can.
         let guided = ["render.ms_estimator=guided"];
         let good = guided_scene(star, alt, 500 + k, &guided);
@@ -383,6 +387,14 @@ fn a_wrong_guide_changes_the_variance_not_the_mean() {
         if let Some(msg) = against(&line, "wrong guide", &b, "correct guide", &reference, 0.04) {
             panic!("{msg}");
         }
+        // The wrong table reached the paths: their variance moved.
+        let rel_var = |p: &dusk::probe::ProbeResult| (p.stderr / p.radiance).powi(2);
+        let ratio = rel_var(&b) / rel_var(&reference);
+        println!("{line}: the wrong guide's relative variance {ratio:.2}× the correct one's");
+        assert!(
+            ratio >= least,
+            "{line}: the wrong guide's variance {ratio:.2}×, at least {least}× expected"
+        );
     }
 }
 
@@ -456,15 +468,15 @@ fn guided_agrees_with_the_baseline_under_two_lights() {
 /// The guide's nodes start at the ground's surface, not at the declared lowest terrain (which
 /// only widens the shadow cylinder, and so changes no radiance): under
 /// `planet.lowest_elevation_m = −8848` (the Everest cylinder) the guided estimate of the dusk
-/// ground seen from 1 m (20° down, away from the star, where the guide's lowest nodes draw the
+/// ground seen from 1 m (20° down towards the star, where the guide's lowest nodes draw the
 /// ground's bounce) agrees with the guided estimate without declared terrain (Welch, different
-/// seeds, 4σ of the difference at most 3 % of the value; that one agrees with the baseline in
-/// `guided_agrees_with_the_baseline`), and its relative variance is within 4× of it (measured
-/// 1.3–2×: the wider cylinder costs some; with the nodes from 8.8 km below the surface, as
-/// before, 14×).
+/// seeds, 4σ of the difference at most 3 % of the value; on this line that one agrees with the
+/// baseline in `guided_agrees_with_the_baseline`), and its relative variance is within 4× of
+/// it (the conservative cylinder costs some; with the nodes from 8.8 km below the surface, as
+/// before, far more).
 #[test]
 fn the_guide_stands_on_the_surface_under_a_conservative_cylinder() {
-    let (el, az, n) = (-20.0, 180.0, 250_000);
+    let (el, az, n) = (-20.0, 0.0, 250_000);
     let guided = ["render.ms_estimator=guided"];
     let everest = ["planet.lowest_elevation_m=-8848", "render.ms_estimator=guided"];
     let g = probe(&guided_scene(-5.711, 1.0, 901, &everest), el, az, 550.0, n);

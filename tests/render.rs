@@ -107,7 +107,10 @@ fn pixel_means_agree_with_the_reference() {
 /// the spread of the means (a t-score with `RENDERS − 1` degrees of freedom; 4σ under 3 % of
 /// the value; the reference integrated over the pixel by a 6 × 6 rule, as the 2 × 2 rule is 1 %
 /// off in the lowest row). Returns Σt² over the 12 pixels, the summed variance of a render's
-/// pixel means over the seeds, and the summed variance a render's own sample variance claims.
+/// pixel means over the seeds, and the summed variance a render's own sample variance claims;
+/// and asserts that neighbouring pixels draw their own numbers: the correlation over the seeds
+/// of two horizontal neighbours' means, averaged over the 9 pairs, is below 0.4 (independent:
+/// 0 ± 0.07; pixels sharing their draws, nearly alike in this narrow view, near 1).
 fn pooled_over_seeds(pixel_sampler: &str, spp: u32) -> (f64, f64, f64) {
     const RENDERS: usize = 24;
     let films: Vec<_> = (0..RENDERS)
@@ -148,9 +151,25 @@ fn pooled_over_seeds(pixel_sampler: &str, spp: u32) -> (f64, f64, f64) {
             claimed += films.iter().map(|f| f.pixels[i].stderr()[1].powi(2)).sum::<f64>() / RENDERS as f64;
         }
     }
+    let centred = |i: usize| -> Vec<f64> {
+        let m = films.iter().map(|f| f.pixels[i].mean[1]).sum::<f64>() / RENDERS as f64;
+        films.iter().map(|f| f.pixels[i].mean[1] - m).collect()
+    };
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let mut correlation = 0.0;
+    for py in 0..3 {
+        for px in 0..3 {
+            let (a, b) = (centred(py * 4 + px), centred(py * 4 + px + 1));
+            correlation += dot(&a, &b) / (dot(&a, &a) * dot(&b, &b)).sqrt() / 9.0;
+        }
+    }
     eprintln!(
-        "{pixel_sampler}: variance of a render's pixel mean {seen:.3e}, its sample variance claims {claimed:.3e} ({:.2}×)",
+        "{pixel_sampler}: variance of a render's pixel mean {seen:.3e}, its sample variance claims {claimed:.3e} ({:.2}×); neighbours' correlation {correlation:.3}",
         claimed / seen
+    );
+    assert!(
+        correlation < 0.4,
+        "{pixel_sampler}: neighbouring pixels' means correlate ({correlation:.3}) over the seeds"
     );
     (t2, seen, claimed)
 }
@@ -176,8 +195,9 @@ fn sobol_pixel_means_agree_with_the_reference() {
 /// means is what each render's sample variance claims, within 0.6–1.6× (12 pixels × 23 degrees
 /// of freedom, the pixels' variances unequal: the ratio's standard deviation is about 10 %;
 /// measured 1.18×). A render loop that handed
-/// `"independent"` the Sobol streams would show a spread 5–20× below the claim (the Sobol
-/// test's, measured 20× at 1024 spp); one that shared draws between samples, above it.
+/// `"independent"` the Sobol streams fails at 23.7× (checked); one that shared draws between
+/// samples would show a spread above the claim; one that shared them between pixels, the
+/// neighbours' correlation of 1 (checked; the helper asserts it below 0.4, measured −0.05).
 #[test]
 fn independent_pixel_samples_are_independent() {
     let (t2, seen, claimed) = pooled_over_seeds("independent", 4096);

@@ -362,15 +362,16 @@ fn fine_product_follows_the_scattering_albedo() {
 /// sample there rather than one of zero density (the debug assertion at the source held the
 /// latter a defect; the Everest-cylinder test met it at 250 000 paths). Every sample returned
 /// for uniform numbers 1 − 2⁻ᵏ, k = 1…53, on rays from the ground and from 10 km up to the top
-/// lies inside the atmosphere with a positive density, for every sampler and for the lanes'
-/// wavelengths as a set.
+/// (550 nm) has a positive density, for every sampler; and the samplers that keep their draws
+/// inside the segment (all but free flight, which escapes) give a sample for all but a sliver
+/// of them (a guard wider than the top edge's rounding, say ξ > 1 − 10⁻⁶, drops most).
 #[test]
 fn a_draw_on_the_top_edge_gives_no_sample() {
     let s = scene();
     let atm = &s.world.atmosphere;
     let wl = SampledWavelengths::monochromatic(550.0);
     let k = atm.coefficients(&wl);
-    let mut checked = 0;
+    let (mut drawn, mut given) = (0, 0);
     for alt in [1.0, 10_000.0] {
         let o = DVec3::new(0.0, 0.0, atm.planet_radius + alt);
         for el in (0..60).map(|e| 0.25 + 1.5 * e as f64) {
@@ -380,8 +381,10 @@ fn a_draw_on_the_top_edge_gives_no_sample() {
                 for kind in DistanceSamplerKind::ALL {
                     let prep =
                         PreparedDistance::new(kind, atm, &k, &ray, iv, s.star().direction(), s.world.shadow_radius());
+                    let inside = kind != DistanceSamplerKind::FreeFlight && !prep.is_empty();
                     for e in 1..=53 {
                         let u = 1.0 - (-(e as f64)).exp2();
+                        drawn += usize::from(inside);
                         if let Some(d) = prep.sample(atm, &k, &ray, u) {
                             assert!(
                                 d.pdf[0] > 0.0 && d.pdf.is_finite(),
@@ -390,12 +393,16 @@ fn a_draw_on_the_top_edge_gives_no_sample() {
                                 ray.at(d.t).length() - atm.top_radius,
                                 d.pdf
                             );
-                            checked += 1;
+                            given += usize::from(inside);
                         }
                     }
                 }
             }
         }
     }
-    assert!(checked > 1000, "only {checked} samples");
+    println!("{given} of {drawn} draws inside the segments gave a sample");
+    assert!(
+        drawn > 10_000 && given as f64 >= 0.99 * drawn as f64,
+        "{given} of {drawn} draws gave a sample"
+    );
 }

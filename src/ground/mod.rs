@@ -71,9 +71,11 @@ impl Ground {
     }
 
     /// The lowest radius of the surface that paths meet, where the air begins: the sphere's
-    /// radius (its declared lowest terrain widens the shadow cylinder, [`Ground::min_radius`],
-    /// and nothing else; a heightfield would give its lowest point). Tables over altitude (the
-    /// radiance guide's nodes) start here, so that none lies inside the planet.
+    /// radius (its declared lowest terrain only lowers the shadow cylinder's radius,
+    /// [`Ground::min_radius`], so that the cylinder stays inside the true shadow; a heightfield
+    /// would give its lowest point). Tables over altitude (the radiance guide's nodes) start
+    /// here, so that none lies inside the planet. (For the sphere the same radius as
+    /// [`Ground::exact_shadow_radius`], which answers another question.)
     #[inline]
     pub fn surface_radius(&self) -> f64 {
         match self {

@@ -121,7 +121,9 @@ pub fn auto_estimator(world: &crate::world::World, camera: crate::math::DVec3) -
 }
 
 /// The share of the scattering optical depth (550 nm) of the zenith column above `camera` that
-/// a light along `dir` reaches (outside the planet's shadow cylinder); 1 without a column.
+/// a light along `dir` reaches (outside the planet's exact shadow cylinder, the ground's own
+/// radius: a declared lowest terrain is a bound for the samplers, not more shadow); 1 without a
+/// column.
 pub fn lit_share_of_zenith(world: &crate::world::World, camera: crate::math::DVec3, dir: crate::math::DVec3) -> f64 {
     let atm = &world.atmosphere;
     let zenith = crate::math::Ray::new(camera, camera.normalize());
@@ -137,7 +139,7 @@ pub fn lit_share_of_zenith(world: &crate::world::World, camera: crate::math::DVe
     if !(total > 0.0) {
         return 1.0;
     }
-    let lit = crate::distance::shadow::lit_intervals(&zenith, iv.t0, iv.t1, dir, world.shadow_radius());
+    let lit = crate::distance::shadow::lit_intervals(&zenith, iv.t0, iv.t1, dir, world.ground.exact_shadow_radius());
     let lit_part: f64 = lit.intervals[..lit.count].iter().map(|&(a, b)| scattering(a, b)).sum();
     (lit_part / total).clamp(0.0, 1.0)
 }

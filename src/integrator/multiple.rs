@@ -800,7 +800,7 @@ mod tests {
         let world = &scene.world;
         let atm = &world.atmosphere;
         let ps = PathSpectra::new(world, SampledWavelengths::monochromatic(550.0));
-        let d = atm.densities(world.ground.min_radius() + 500.0);
+        let d = atm.densities(world.ground.surface_radius() + 500.0);
         let w: Vec<f64> = (0..ps.k.count).map(|i| ps.k.sigma_s[i][0] * d[i]).collect();
         let total: f64 = w.iter().sum();
         assert!(w.iter().filter(|&&x| x > 0.0).count() >= 2, "{w:?}");
@@ -830,7 +830,7 @@ mod tests {
                         guide: None,
                         broad: None,
                     };
-                    let x = DVec3::new(0.0, 0.0, world.ground.min_radius() + 500.0);
+                    let x = DVec3::new(0.0, 0.0, world.ground.surface_radius() + 500.0);
                     let shares = mixture.shares(|| atm.densities(x.length()));
                     let (dir, mu) = mixture.sample(world, x, dir_in, shares, &w, total, 550.0, st.uniform2());
                     assert!((dir.length() - 1.0).abs() < 1e-12 && (mu - dir_in.dot(dir)).abs() < 1e-12);
@@ -873,7 +873,7 @@ mod tests {
         let alpha = sidak_alpha(0.01, places.len());
         let chi2 = Chi2::new([-1.0, 1.0], [-PI, PI], 31, 15);
         for (k, &(h, s_min, s_max)) in places.iter().enumerate() {
-            let x = DVec3::new(0.0, 0.0, world.ground.min_radius() + h);
+            let x = DVec3::new(0.0, 0.0, world.ground.surface_radius() + h);
             let d = atm.densities(x.length());
             let w: Vec<f64> = (0..ps.k.count).map(|i| ps.k.sigma_s[i][0] * d[i]).collect();
             let total: f64 = w.iter().sum();
