@@ -29,8 +29,12 @@ pub struct CompareEntry {
     pub seconds: f64,
     pub mae: f64,
     pub rmse: f64,
-    /// Share of the image's variance carried by its brightest 0.1 % of pixels (fireflies).
+    /// Share of the image's variance carried by its brightest 0.1 % of pixels (fireflies),
+    /// from the pixels' sample variance.
     pub firefly_share: f64,
+    /// The same pixels' share of the squared error against the reference: the realised error,
+    /// honest also for Sobol pixel samples ([`super::firefly_error_share`]).
+    pub firefly_error_share: f64,
 }
 
 /// A technique compared: a distance sampler, a multiple-scattering estimator, or a named
@@ -208,6 +212,7 @@ pub fn compare(
             to_srgb8(&film.rgb(), scale),
         ));
         let firefly_share = super::firefly_share(&film);
+        let firefly_error_share = super::firefly_error_share(&film, &reference_img);
         entries.push(CompareEntry {
             technique: kind.name().into(),
             spp,
@@ -215,6 +220,7 @@ pub fn compare(
             mae,
             rmse,
             firefly_share,
+            firefly_error_share,
         });
     }
     write_text(
