@@ -1032,9 +1032,11 @@ mod thin_layers {
             let thickness = thick.min(top);
             let bottom = top - thickness;
             // The brute force doubled while doubling still moves it by more than 1e-5 (up to
-            // 8 × BRUTE_PIECES): a layer grazed from below converges slower (an exponential
+            // 32 × BRUTE_PIECES): a layer grazed from below converges slower (an exponential
             // layer 61–65 km up seen 3° above the horizon from the ground was 1.8e-3 off at 128
-            // pieces, 2.3e-4 at 256, 1.7e-5 at 512, 6e-9 at 2048, the reference unchanged).
+            // pieces, 2.3e-4 at 256, 1.7e-5 at 512, 6e-9 at 2048; one 100 m thick 26.2 km up,
+            // seen 3° up with the star 3° down, 0.45 at 128, 5.3e-4 at 1024 — where the cap of
+            // 8 × stopped it — 9.7e-6 at 2048 and 4.5e-8 at 4096; the reference unchanged).
             let (r, mut b) = case(kind, bottom, thickness, shape, tau, background, view, star, BRUTE_PIECES);
             let mut pieces = BRUTE_PIECES;
             loop {
@@ -1042,7 +1044,7 @@ mod thin_layers {
                 let (_, finer) = case(kind, bottom, thickness, shape, tau, background, view, star, pieces);
                 let converged = (finer - b).abs() <= 1e-5 * finer.abs();
                 b = finer;
-                if converged || pieces >= 8 * BRUTE_PIECES {
+                if converged || pieces >= 32 * BRUTE_PIECES {
                     break;
                 }
             }
