@@ -466,7 +466,7 @@ fn guided_agrees_with_the_baseline_under_two_lights() {
 }
 
 /// The guide's nodes start at the ground's surface, not at the declared lowest terrain (which
-/// only widens the shadow cylinder, and so changes no radiance): under
+/// only lowers the shadow cylinder's radius, and so changes no radiance): under
 /// `planet.lowest_elevation_m = −8848` (the Everest cylinder) the guided estimate of the dusk
 /// ground seen from 1 m (20° down towards the star, where the guide's lowest nodes draw the
 /// ground's bounce) agrees with the guided estimate without declared terrain (Welch, different

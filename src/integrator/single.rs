@@ -175,8 +175,9 @@ pub fn segment_nee(
         return None;
     }
     let ds = prep.sample(atm, &ps.k, ray, u)?;
-    // A hero density that rounds to 0 (a sample on the atmosphere's top edge, where the
-    // density is evaluated just outside): such a draw has no weight to give.
+    // A hero density of 0 has no weight to give. (The sampler gives no sample on the
+    // atmosphere's top edge, where this used to happen; this guard keeps any other such draw
+    // from dividing by zero in a release build, where the sampler's debug assertion is off.)
     if !(ds.pdf[0] > 0.0) {
         return None;
     }
