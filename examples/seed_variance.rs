@@ -6,7 +6,9 @@
 //! estimate a single render gives) and the firefly share, the share of the summed variance in
 //! the 0.1 % brightest pixels (by the seeds' mean luminance) as `dusk compare` defines it,
 //! computed both ways, and the true variance of a pixel among the brightest 0.1 % and among the
-//! rest; then each render's own firefly share (its own brightest pixels, its own `stderr`, as
+//! rest, the same relative to the pixels' squared means, and the share an image of this
+//! brightness with the same relative noise in every pixel would have; then each render's own
+//! firefly share (its own brightest pixels, its own `stderr`, as
 //! `dusk compare` computes it). Used for the README's fig8 firefly figures.
 //!
 //! ```text
@@ -100,6 +102,24 @@ fn main() -> ExitCode {
     let top = order[..k].iter().map(|&i| true_var[i]).sum::<f64>() / k as f64;
     let rest = order[k..].iter().map(|&i| true_var[i]).sum::<f64>() / (len - k) as f64;
     println!("  variance over seeds: the brightest 0.1 % {top:.4e} a pixel, the rest {rest:.4e} a pixel");
+    // The same in relative terms (variance over the seeds' mean squared), and the share an
+    // image with this brightness and the same relative noise in every pixel would have: the
+    // brightest pixels' share of the summed squared means.
+    let sq: Vec<f64> = mean
+        .iter()
+        .map(|m| m.iter().map(|c| c * c).sum::<f64>() / 3.0)
+        .collect();
+    let rel: Vec<f64> = (0..len).map(|i| true_var[i] / sq[i].max(1e-300)).collect();
+    let mut rest_rel: Vec<f64> = order[k..].iter().map(|&i| rel[i]).collect();
+    rest_rel.sort_by(f64::total_cmp);
+    println!(
+        "  relative variance over seeds: the brightest 0.1 % {:.4e} a pixel, the rest {:.4e} (median {:.4e}); \
+         the share of even relative noise {:.4}",
+        order[..k].iter().map(|&i| rel[i]).sum::<f64>() / k as f64,
+        avg(&rest_rel),
+        rest_rel[rest_rel.len() / 2],
+        share(&sq, &order)
+    );
     let own: Vec<String> = images
         .iter()
         .map(|im| format!("{:.4}", share(&im.var, &brightest_first(&im.rgb))))

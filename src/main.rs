@@ -468,8 +468,15 @@ fn run_compare(a: CompareArgs) -> Result<(), dusk::CliError> {
         .map_err(dusk::CliError::failure)?;
     for e in &entries {
         println!(
-            "{:<14} {:>6} spp in {:>6.2} s: MAE {:.4e}, RMSE {:.4e}, firefly share {:.3} (of the error {:.3})",
-            e.technique, e.spp, e.seconds, e.mae, e.rmse, e.firefly_share, e.firefly_error_share
+            "{:<14} {:>6} spp in {:>6.2} s: MAE {:.4e}, RMSE {:.4e}, firefly share {:.3} (of the error {:.3}; worst pixels' share of the relative error {:.3})",
+            e.technique,
+            e.spp,
+            e.seconds,
+            e.mae,
+            e.rmse,
+            e.firefly_share,
+            e.firefly_error_share,
+            e.firefly_relative_share
         );
     }
     println!(

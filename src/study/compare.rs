@@ -35,6 +35,10 @@ pub struct CompareEntry {
     /// The same pixels' share of the squared error against the reference: the realised error,
     /// honest also for Sobol pixel samples ([`super::firefly_error_share`]).
     pub firefly_error_share: f64,
+    /// The share of the squared *relative* error carried by the 0.1 % of pixels whose relative
+    /// error is largest: fireflies wherever they lie, whatever the image's spread of brightness
+    /// ([`super::firefly_relative_share`]).
+    pub firefly_relative_share: f64,
 }
 
 /// A technique compared: a distance sampler, a multiple-scattering estimator, or a named
@@ -213,6 +217,7 @@ pub fn compare(
         ));
         let firefly_share = super::firefly_share(&film);
         let firefly_error_share = super::firefly_error_share(&film, &reference_img);
+        let firefly_relative_share = super::firefly_relative_share(&film, &reference_img);
         entries.push(CompareEntry {
             technique: kind.name().into(),
             spp,
@@ -221,6 +226,7 @@ pub fn compare(
             rmse,
             firefly_share,
             firefly_error_share,
+            firefly_relative_share,
         });
     }
     write_text(

@@ -53,6 +53,35 @@ pub fn firefly_error_share(film: &Film, reference: &[[f64; 3]]) -> f64 {
     brightest(film).iter().map(|&i| err(i)).sum::<f64>() / total
 }
 
+/// Fireflies wherever they lie: the share of the image's summed squared *relative* error
+/// against `reference` carried by the 0.1 % of pixels (at least one) whose relative error is
+/// largest. A pixel's relative error is `Σ_c (m_c − r_c)² / max(Σ_c r_c², f²)`, with the floor
+/// `f` a hundredth of the reference's mean `√(Σ_c r_c²)`, so that a nearly black pixel is not
+/// judged by its relative error alone. Unlike [`firefly_share`] and [`firefly_error_share`] it
+/// does not depend on how the image's brightness is spread: noise of the same relative size in
+/// every pixel gives a few times 0.001 (Gaussian noise's largest 0.1 % of squares, about 0.01),
+/// a few pixels far off their value give near 1, however bright or dim those pixels are.
+pub fn firefly_relative_share(film: &Film, reference: &[[f64; 3]]) -> f64 {
+    assert_eq!(film.pixels.len(), reference.len(), "image and reference sizes differ");
+    let norm2 = |r: &[f64; 3]| r.iter().map(|c| c * c).sum::<f64>();
+    let floor = 0.01 * reference.iter().map(|r| norm2(r).sqrt()).sum::<f64>() / reference.len().max(1) as f64;
+    let mut rel: Vec<f64> = (0..reference.len())
+        .map(|i| {
+            let d = (0..3)
+                .map(|c| (film.pixels[i].mean[c] - reference[i][c]).powi(2))
+                .sum::<f64>();
+            let scale = norm2(&reference[i]).max(floor * floor);
+            if scale > 0.0 { d / scale } else { 0.0 }
+        })
+        .collect();
+    let total: f64 = rel.iter().sum();
+    if total <= 0.0 {
+        return 0.0;
+    }
+    rel.sort_by(|a, b| b.total_cmp(a));
+    rel[..reference.len().div_ceil(1000)].iter().sum::<f64>() / total
+}
+
 /// The film's brightest 0.1 % of pixels (at least one), by the luminance of their means.
 fn brightest(film: &Film) -> Vec<usize> {
     let mut order: Vec<usize> = (0..film.pixels.len()).collect();
@@ -138,5 +167,62 @@ mod tests {
         // Every pixel off alike: the two brightest of 2000 carry 1/1000.
         let even = firefly_error_share(&film, &off(0, 0.01));
         assert!((even - 1e-3).abs() < 1e-12, "{even}");
+    }
+
+    /// The relative share finds a firefly wherever it lies and does not depend on how the
+    /// image's brightness is spread: the same relative noise on a flat image and on one whose
+    /// halves differ 30× gives the same share, near Gaussian noise's (about 0.012 for the
+    /// largest 2 of 2000 squares); one dim pixel six times its value takes most of it, where
+    /// the brightest pixels' share of the error does not move; a black pixel with a tiny error does
+    /// not count as infinitely wrong.
+    #[test]
+    fn firefly_relative_share_finds_fireflies_wherever_they_lie() {
+        let mut rng = crate::sampling::Stream::new(7, 0, 0);
+        let noise: Vec<f64> = (0..2000)
+            .map(|_| {
+                let [u, v] = rng.uniform2();
+                (-2.0 * (1.0 - u).ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+            })
+            .collect();
+        let image = |value: &dyn Fn(usize) -> f64, firefly: Option<usize>| {
+            let mut film = Film::new(100, 20);
+            let mut reference = Vec::new();
+            for (i, p) in film.pixels.iter_mut().enumerate() {
+                let r = value(i);
+                let m = if firefly == Some(i) {
+                    6.0 * r
+                } else {
+                    r * (1.0 + 0.05 * noise[i])
+                };
+                p.add([m, m, m]);
+                reference.push([r; 3]);
+            }
+            (film, reference)
+        };
+        let flat = |_: usize| 1.0;
+        let spread = |i: usize| if i < 1000 { 30.0 } else { 1.0 };
+        let (f, r) = image(&flat, None);
+        let even = firefly_relative_share(&f, &r);
+        let (f, r) = image(&spread, None);
+        let even_spread = firefly_relative_share(&f, &r);
+        assert!((0.005..0.03).contains(&even), "{even}");
+        assert!((even - even_spread).abs() < 1e-9, "{even} vs {even_spread}");
+        // A firefly in a dim pixel: most of the relative error, none of the brightest pixels'.
+        let (f, r) = image(&spread, Some(1500));
+        // Its squared relative error 25 against the rest's 1999 × 0.05² ≈ 5.
+        let rel = firefly_relative_share(&f, &r);
+        assert!(rel > 0.8, "{rel}");
+        // The brightest pixels' share of the error is what it was without it.
+        let abs = firefly_error_share(&f, &r);
+        let (f0, r0) = image(&spread, None);
+        let abs0 = firefly_error_share(&f0, &r0);
+        assert!((abs - abs0).abs() < 0.1 * abs0, "{abs} vs {abs0}");
+        // A black reference pixel with a tiny error is judged against the floor.
+        let (mut f, mut r) = image(&spread, None);
+        r[3] = [0.0; 3];
+        f.pixels[3] = PixelStats::default();
+        f.pixels[3].add([1e-9; 3]);
+        let black = firefly_relative_share(&f, &r);
+        assert!((black - even_spread).abs() < 0.002, "{black} vs {even_spread}");
     }
 }
