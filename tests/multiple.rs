@@ -275,10 +275,11 @@ const GUIDED_LINES: [(f64, f64, f64, f64, u64, u64); 14] = [
 ];
 
 /// Each technique alone and the combinations, as overrides: the default guided estimator (guided
-/// directions, guided collisions, product NEE, orders 1–3), the twilight mixture (the same with
-/// the star lobe), directions alone, collisions alone, product NEE alone, and the guide of
-/// single scattering only.
-const TECHNIQUES: [(&str, &[&str]); 6] = [
+/// directions, guided collisions, product NEE, orders 1–3, splitting), the twilight mixture (the
+/// same with the star lobe), directions alone, collisions alone, product NEE alone, the guide of
+/// single scattering only, and splitting alone (its pixel estimate then the guide's lookup where
+/// the camera ray enters the air, which from orbit through the limb makes most paths split).
+const TECHNIQUES: [(&str, &[&str]); 7] = [
     ("guided", &["render.ms_estimator=guided"]),
     ("twilight", &["render.ms_estimator=twilight"]),
     (
@@ -287,6 +288,7 @@ const TECHNIQUES: [(&str, &[&str]); 6] = [
             "render.ms_estimator=guided",
             "render.guide_distance_fraction=0",
             "render.guide_product_nee=false",
+            "render.guide_split=0",
         ],
     ),
     (
@@ -295,6 +297,7 @@ const TECHNIQUES: [(&str, &[&str]); 6] = [
             "render.ms_estimator=guided",
             "render.guide_fraction=0",
             "render.guide_product_nee=false",
+            "render.guide_split=0",
         ],
     ),
     (
@@ -303,9 +306,20 @@ const TECHNIQUES: [(&str, &[&str]); 6] = [
             "render.ms_estimator=guided",
             "render.guide_fraction=0",
             "render.guide_distance_fraction=0",
+            "render.guide_split=0",
         ],
     ),
     ("orders-1", &["render.ms_estimator=guided", "render.guide_orders=1"]),
+    (
+        "splitting",
+        &[
+            "render.ms_estimator=guided",
+            "render.guide_fraction=0",
+            "render.guide_distance_fraction=0",
+            "render.guide_product_nee=false",
+            "render.guide_split=16",
+        ],
+    ),
 ];
 
 /// A scene on fig8 with the star at `star`°, the camera at `alt` m, a seed, and overrides; the

@@ -207,6 +207,15 @@ pub struct Guided {
     /// the twilight arch — is kept instead of surviving rarely with a large weight; `false` is
     /// the throughput alone, as before.
     pub roulette: bool,
+    /// Splitting by the guide (the other half of Vorba & Křivánek's ADRRS): at the start of a
+    /// segment after the first vertex, where `s = β L̃(x, ω)/Ĩ ≥ 2` (the roulette's ratio), the
+    /// path goes on as `min(⌊s⌋, 8)` branches, each with `1/n` of its throughput, until the
+    /// camera path has made `split` extra branches (0: no splitting). A path that carries a
+    /// large weight into bright light — a long grazing segment from the shadowed air into the
+    /// sunlit air far away, or a throughput grown by many mixture weights — spreads its one
+    /// bright NEE over several independent ones. Any `n` chosen from the path so far keeps the
+    /// estimate unbiased.
+    pub split: u32,
     /// The precomputed table, built on first use (shared by all threads and by copies of the
     /// integrator).
     pub table: std::sync::Arc<crate::guide::LazyGuide>,

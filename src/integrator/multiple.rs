@@ -49,6 +49,21 @@ pub const RR_FLOOR_GUIDED: f64 = 0.2;
 /// throughput.
 pub const RR_FLOOR_ROULETTE: f64 = 0.1;
 
+/// Splitting by the guide ([`super::Guided::split`]): a path splits where its throughput times
+/// the guide's light ahead is at least `SPLIT_AT` times the guide's estimate of the pixel, into
+/// `⌊s/(SPLIT_AT/2)⌋` branches (each then carries about `SPLIT_AT/2` times the pixel's light), at
+/// most `SPLIT_MAX`.
+pub const SPLIT_AT: f64 = 4.0;
+/// The most branches one split makes.
+pub const SPLIT_MAX: u32 = 8;
+
+/// A path's throughput for its roulette and splitting: the lanes' largest `β`, over the mean of
+/// the spectral MIS ratios.
+#[inline]
+fn throughput_scale(beta: SampledSpectrum, r: SampledSpectrum) -> f64 {
+    (beta / r.mean()).0.iter().fold(0.0f64, |a, &b| a.max(b))
+}
+
 /// The previous medium vertex, for the MIS weight of a phase-sampled ray that reaches a light.
 #[derive(Clone, Copy)]
 struct PhaseVertex {
@@ -119,6 +134,7 @@ pub fn multiple_scattering(
     };
     let albedo = world.ground.albedo();
     let mut i_pix: Option<f64> = None;
+    let mut i_split: Option<f64> = None;
     let mut out = Layers::default();
     // f/p_hero and p_k/p_hero of the path so far.
     let mut beta = SampledSpectrum::splat(1.0);
@@ -140,340 +156,389 @@ pub fn multiple_scattering(
         }
     }
 
-    for depth in 1..=max_depth {
-        // The direction mixture of a vertex on this segment (the guide takes part at the first
-        // `guide_depth` vertices only); its NEE's escape density is the same mixture's.
-        let mixture = DirectionMixture {
-            lobe: star_directed,
-            guide: if depth <= guide_depth { guide_all } else { None },
-            broad,
-        };
-        let sampler = if depth <= product_depth {
-            DistanceSamplerKind::ShadowAwareProduct
-        } else {
-            sampler
-        };
-        // At one wavelength the camera ray's NEE (the single scattering) takes the fine
-        // product: later segments' NEE carries less of the light for the same extra cost, and
-        // with four wavelengths the lanes' densities differ more than the fine pieces gain.
-        let fine = depth == 1 && ps.wl.is_monochromatic();
-        let Some(iv) = world.interval(&ray) else {
-            // A camera ray that misses the atmosphere (from orbit) sees the background itself.
-            if depth == 1
-                && let Some(bg) = ps.background
-                && !world.ground.below(ray.origin.length())
-                && !world.ground.occluded(&ray)
+    // Branches of this camera path waiting to be traced (splitting by the guide), each at the
+    // start of a segment: throughput, spectral ratios, ray, previous medium vertex, depth.
+    let mut waiting: Vec<(SampledSpectrum, SampledSpectrum, Ray, Option<PhaseVertex>, u32)> = Vec::new();
+    let mut splits_left = guide.map_or(0, |g| g.split);
+    let roulette = guide.is_some_and(|g| g.roulette);
+    let mut first_depth = 1;
+    loop {
+        for depth in first_depth..=max_depth {
+            // The guide's light ahead along this segment, for its roulette (from the third
+            // vertex) and its splitting (from the second), where it has an estimate of the pixel.
+            let light_ahead = match (table, i_pix) {
+                (Some(t), Some(i)) if i > 0.0 && ((roulette && depth >= 3) || (splits_left > 0 && depth >= 2)) => {
+                    Some(t.radiance(world, ray.origin, ray.dir))
+                }
+                _ => None,
+            };
+            // Splitting: where the throughput times the light ahead is at least SPLIT_AT times
+            // the pixel's (the splitting's own estimate of it), `n` branches of `1/n` of the
+            // throughput each (this one and `n − 1` waiting), within the camera path's budget.
+            if depth >= 2
+                && splits_left > 0
+                && let (Some(l), Some(i)) = (light_ahead, i_split)
+                && i > 0.0
             {
-                out.direct += bg;
-                out.emitted += bg;
-            }
-            break;
-        };
-        // A guided collision (share a_d, forced inside the segment) or free flight (1 − a_d,
-        // which may also pass the segment): the collision density is
-        // `a_d p_g(t) + (1 − a_d) p_ff(t)`, the pass probability `(1 − a_d) T`.
-        let a_d = distance_share(depth);
-        let a_next = distance_share(depth + 1);
-        // Decide first with what probability the path continues past a collision on this
-        // segment (Russian roulette from the third vertex; 0 on the last), so that the NEE
-        // weight knows the competing strategy's odds.
-        let q = if depth == max_depth {
-            0.0
-        } else if depth >= 3 {
-            let thr = (beta / r.mean()).0.iter().fold(0.0f64, |a, &b| a.max(b));
-            // With the guide's roulette (where its estimate of the pixel is positive), at least
-            // the light it expects ahead along this segment relative to the pixel's, and the
-            // lower floor: a path heading for bright light survives by its own account.
-            let (ahead, floor) = match (table, i_pix) {
-                (Some(t), Some(i)) if i > 0.0 => (thr * t.radiance(world, ray.origin, ray.dir) / i, RR_FLOOR_ROULETTE),
-                _ => (0.0, rr_floor),
-            };
-            thr.max(ahead).max(floor).min(1.0)
-        } else {
-            1.0
-        };
-        let (omega_u, u_nee) = (st.uniform2(), st.uniform());
-        let (u_ff, u_rr, u_dir) = (st.uniform(), st.uniform(), st.uniform2());
-        // The free flight decides whether the path goes on, and whether a phase-sampled
-        // direction from the previous vertex escaped into a light.
-        let fly = q > 0.0 || (light_mis && phase_vertex.is_some());
-        // The collision importance only where the path can fly (otherwise no collision is drawn
-        // and the NEE's competing strategy has no share).
-        let importance = match (table, a_d > 0.0 && fly) {
-            (Some(t), true) => Some(t.segment_importance(world, &ps.k, &ray, iv)),
-            _ => None,
-        };
-
-        // The whole segment's columns serve the free flight and, where it samples the whole
-        // segment, the NEE sampler; a last segment under shadow-aware NEE needs neither.
-        let (r0, mu0) = ray.origin_radius_mu();
-        let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, iv.t0);
-        let night = ps.has_night_light();
-        let full = (fly || !sampler.cuts_shadow() || night).then(|| atm.columns_r_mu(ra, mua, iv.t1 - iv.t0));
-        // Its optical depth per wavelength, once for all that follows.
-        let tau_full = full.as_ref().map(|f| Atmosphere::tau_from_columns(f, &ps.k));
-        // On a segment that ends on the ground the guided share gives way to the light from
-        // beyond it: `a_d I / (I + T L_ground)`, with the guide's in-scattering `I` along the
-        // segment and its estimate of the ground's radiance (both lane means, so the share is
-        // the same whichever wavelength leads the path). In front of a sky-lit ground (dusk
-        // views of the ground) collisions in the air would take most samples for little light.
-        let a_d = match (&importance, tau_full, table) {
-            (Some(imp), Some(tau), Some(t)) if iv.hits_ground && albedo > 0.0 => {
-                let tr = (-tau.mean()).exp();
-                let beyond = tr * albedo * t.ground_radiance(world, ray.at(iv.t1));
-                let inside = imp.total();
-                if inside + beyond > 0.0 {
-                    a_d * inside / (inside + beyond)
-                } else {
-                    a_d
-                }
-            }
-            _ => a_d,
-        };
-        // The guide's estimate of the pixel, for its roulette: the light along the camera ray,
-        // plus the ground's where the ray ends on it.
-        if depth == 1
-            && let Some(t) = table
-            && guide.is_some_and(|g| g.roulette)
-        {
-            // Where the ray enters the air (a camera in orbit sits above the table's nodes).
-            let mut i = t.radiance(world, ray.at(iv.t0), ray.dir);
-            if iv.hits_ground && albedo > 0.0 {
-                let tr = tau_full.map_or(1.0, |tau| (-tau.mean()).exp());
-                i += tr * albedo * t.ground_radiance(world, ray.at(iv.t1));
-            }
-            i_pix = Some(i);
-        }
-        // Next-event estimation of a light along this segment, the light chosen (with several
-        // lights and the guide) by the guide's light from along the segment.
-        let selection = match table {
-            Some(t) if world.lights().len() > 1 => t.nee_selection(world, ray.at(iv.t0), ray.dir),
-            _ => *world.light_selection(),
-        };
-        if let Some(n) = segment_nee(
-            world,
-            &selection,
-            sampler,
-            &ray,
-            iv,
-            ps,
-            omega_u,
-            u_nee,
-            full.as_ref(),
-            fine,
-        ) {
-            let competing = if light_mis { q } else { 0.0 };
-            let shares = mixture.shares(|| n.densities);
-            let p_dir = mixture.density(world, n.x, n.omega, shares, n.p_phase, n.sigma_s);
-            let p_escape = match &importance {
-                // Ω (a_d p_g + (1 − a_d) p_ff) p_dir (1 − a_next) T★ (without the columns the
-                // path cannot fly, and the competing strategy has no share).
-                Some(imp) => {
-                    let pg = match tau_full {
-                        Some(tau) => guided_density(imp, n.t, n.escape_pre, tau, n.solid_angle),
-                        None => SampledSpectrum::zero(),
-                    };
-                    SampledSpectrum::from_fn(|k| {
-                        ((1.0 - a_d) * n.escape_pre[k] + a_d * pg[k]) * p_dir[k] * (1.0 - a_next) * n.t_light[k]
-                    })
-                }
-                None if a_next > 0.0 => n.p_escape_with(p_dir) * (1.0 - a_next),
-                None => n.p_escape_with(p_dir),
-            };
-            let denom = mis.combine(r * (n.p_nee + p_escape * competing));
-            if denom > 0.0 {
-                add(&mut out, depth, beta * n.f / denom);
-            }
-        }
-        // The night sky's own light reaching this segment's start (the path so far has
-        // `depth − 1` scattering events): emission along it, and the background if it leaves
-        // the atmosphere.
-        if night {
-            let full = full.as_ref().expect("computed for the night sky's light");
-            let c = night_light(atm, ps, &ray, iv, full, st.uniform());
-            let denom = mis.combine(r);
-            if denom > 0.0 && !c.is_zero() {
-                add(&mut out, depth - 1, beta * c / denom);
-                if depth == 1 {
-                    out.emitted += beta * c / denom;
-                }
-            }
-        }
-        if !fly {
-            break;
-        }
-        let survives = q > 0.0 && u_rr < q;
-
-        // The path's own collision: free flight with the hero's extinction, or (share a_d)
-        // from the guide's importance along the segment.
-        let full = full.expect("computed whenever the path flies");
-        let tau_full = tau_full.expect("computed with the columns");
-        let collision = match &importance {
-            Some(imp) if u_ff < a_d => {
-                let u = u_ff / a_d;
-                if imp.total() > 0.0 {
-                    let t = imp.sample(u).expect("an importance with mass");
-                    let s = (t - iv.t0).clamp(0.0, iv.t1 - iv.t0);
-                    Some((s, atm.columns_r_mu(ra, mua, s)))
-                } else {
-                    // Nothing to guide by: a free flight forced inside the segment.
-                    let o = opacity(tau_full[0]);
-                    if !(o > 0.0) {
-                        break;
+                let s = throughput_scale(beta, r) * l / i;
+                if s >= SPLIT_AT {
+                    let n = ((s / (0.5 * SPLIT_AT)).min(SPLIT_MAX as f64) as u32).min(splits_left + 1);
+                    beta = beta / n as f64;
+                    for _ in 1..n {
+                        waiting.push((beta, r, ray, phase_vertex, depth));
                     }
-                    let tau_target = -(-u * o).ln_1p();
-                    atm.invert_in_segment(ra, mua, iv.t1 - iv.t0, &full, tau_target, &weights_h)
+                    splits_left -= n - 1;
                 }
             }
-            _ => {
-                let u = if a_d > 0.0 { (u_ff - a_d) / (1.0 - a_d) } else { u_ff };
-                let tau_target = -(-u).ln_1p();
-                atm.invert_in_segment(ra, mua, iv.t1 - iv.t0, &full, tau_target, &weights_h)
-            }
-        };
-        // The probability of passing the segment, over T.
-        let pass = 1.0 - a_d;
-        match collision {
-            Some((s, col)) => {
-                if !survives {
-                    break;
+            // The direction mixture of a vertex on this segment (the guide takes part at the first
+            // `guide_depth` vertices only); its NEE's escape density is the same mixture's.
+            let mixture = DirectionMixture {
+                lobe: star_directed,
+                guide: if depth <= guide_depth { guide_all } else { None },
+                broad,
+            };
+            let sampler = if depth <= product_depth {
+                DistanceSamplerKind::ShadowAwareProduct
+            } else {
+                sampler
+            };
+            // At one wavelength the camera ray's NEE (the single scattering) takes the fine
+            // product: later segments' NEE carries less of the light for the same extra cost, and
+            // with four wavelengths the lanes' densities differ more than the fine pieces gain.
+            let fine = depth == 1 && ps.wl.is_monochromatic();
+            let Some(iv) = world.interval(&ray) else {
+                // A camera ray that misses the atmosphere (from orbit) sees the background itself.
+                if depth == 1
+                    && let Some(bg) = ps.background
+                    && !world.ground.below(ray.origin.length())
+                    && !world.ground.occluded(&ray)
+                {
+                    out.direct += bg;
+                    out.emitted += bg;
                 }
-                beta = beta / q;
-                // Scatter in the medium.
-                let t = iv.t0 + s;
-                let tau = Atmosphere::tau_from_columns(&col, &ps.k);
-                let x = ray.at(t);
-                let d = atm.densities(x.length());
-                let (sigma_s, sigma_t) = Atmosphere::sigma_from_densities(&d, &ps.k);
-                let p_ff = sigma_t * tau.exp_neg();
-                let p_ff = match &importance {
-                    Some(imp) => {
-                        let pg = guided_density(imp, t, p_ff, tau_full, 1.0);
-                        SampledSpectrum::from_fn(|k| (1.0 - a_d) * p_ff[k] + a_d * pg[k])
-                    }
-                    None => p_ff,
+                break;
+            };
+            // A guided collision (share a_d, forced inside the segment) or free flight (1 − a_d,
+            // which may also pass the segment): the collision density is
+            // `a_d p_g(t) + (1 − a_d) p_ff(t)`, the pass probability `(1 − a_d) T`.
+            let a_d = distance_share(depth);
+            let a_next = distance_share(depth + 1);
+            // Decide first with what probability the path continues past a collision on this
+            // segment (Russian roulette from the third vertex; 0 on the last), so that the NEE
+            // weight knows the competing strategy's odds.
+            let q = if depth == max_depth {
+                0.0
+            } else if depth >= 3 {
+                let thr = throughput_scale(beta, r);
+                // With the guide's roulette (where its estimate of the pixel is positive), at least
+                // the light it expects ahead along this segment relative to the pixel's, and the
+                // lower floor: a path heading for bright light survives by its own account.
+                let (ahead, floor) = match (light_ahead, i_pix) {
+                    (Some(l), Some(i)) if roulette => (thr * l / i, RR_FLOOR_ROULETTE),
+                    _ => (0.0, rr_floor),
                 };
-                if sigma_s[0] <= 0.0 || p_ff[0] <= 0.0 {
-                    break;
-                }
-                // Pick a constituent in proportion to its hero scattering, sample its phase.
-                let hero_scattering: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|i| ps.k.sigma_s[i][0] * d[i]);
-                // (With a lobe or the guide: from their mixture with it.)
-                let shares = mixture.shares(|| d);
-                let (dir, mu) = mixture.sample(
-                    world,
-                    x,
-                    ray.dir,
-                    shares,
-                    &hero_scattering[..ps.k.count],
-                    sigma_s[0],
-                    ps.wl.lambda[0],
-                    u_dir,
-                );
-                // Per wavelength: f = T σ_s,mix(μ); pdf = p_ff · p_phase,mix(μ) (star-directed:
-                // p_ff · q, the mixture with the lobe, for every wavelength as hero).
-                let mut f = SampledSpectrum::zero();
-                for i in 0..ps.k.count {
-                    if d[i] > 0.0 {
-                        f += ps.k.sigma_s[i] * (atm.constituents[i].phase.eval(mu, &ps.wl) * d[i]);
+                thr.max(ahead).max(floor).min(1.0)
+            } else {
+                1.0
+            };
+            let (omega_u, u_nee) = (st.uniform2(), st.uniform());
+            let (u_ff, u_rr, u_dir) = (st.uniform(), st.uniform(), st.uniform2());
+            // The free flight decides whether the path goes on, and whether a phase-sampled
+            // direction from the previous vertex escaped into a light.
+            let fly = q > 0.0 || (light_mis && phase_vertex.is_some());
+            // The collision importance only where the path can fly (otherwise no collision is drawn
+            // and the NEE's competing strategy has no share).
+            let importance = match (table, a_d > 0.0 && fly) {
+                (Some(t), true) => Some(t.segment_importance(world, &ps.k, &ray, iv)),
+                _ => None,
+            };
+
+            // The whole segment's columns serve the free flight and, where it samples the whole
+            // segment, the NEE sampler; a last segment under shadow-aware NEE needs neither.
+            let (r0, mu0) = ray.origin_radius_mu();
+            let (ra, mua) = crate::math::ray::radius_mu(r0, mu0, iv.t0);
+            let night = ps.has_night_light();
+            let full = (fly || !sampler.cuts_shadow() || night).then(|| atm.columns_r_mu(ra, mua, iv.t1 - iv.t0));
+            // Its optical depth per wavelength, once for all that follows.
+            let tau_full = full.as_ref().map(|f| Atmosphere::tau_from_columns(f, &ps.k));
+            // On a segment that ends on the ground the guided share gives way to the light from
+            // beyond it: `a_d I / (I + T L_ground)`, with the guide's in-scattering `I` along the
+            // segment and its estimate of the ground's radiance (both lane means, so the share is
+            // the same whichever wavelength leads the path). In front of a sky-lit ground (dusk
+            // views of the ground) collisions in the air would take most samples for little light.
+            let a_d = match (&importance, tau_full, table) {
+                (Some(imp), Some(tau), Some(t)) if iv.hits_ground && albedo > 0.0 => {
+                    let tr = (-tau.mean()).exp();
+                    let beyond = tr * albedo * t.ground_radiance(world, ray.at(iv.t1));
+                    let inside = imp.total();
+                    if inside + beyond > 0.0 {
+                        a_d * inside / (inside + beyond)
+                    } else {
+                        a_d
                     }
                 }
-                let p_dir = SampledSpectrum::from_fn(|k| if sigma_s[k] > 0.0 { f[k] / sigma_s[k] } else { 0.0 });
-                let p_dir = mixture.density(world, x, dir, shares, p_dir, sigma_s);
-                let p = p_ff * p_dir;
-                beta = beta * tau.exp_neg() * f / p[0];
-                r = r * p / p[0];
-                phase_vertex = Some(PhaseVertex {
-                    ray,
-                    iv,
-                    t,
-                    sampler,
-                    fine,
-                    p_b: p * q,
-                    selection,
-                });
-                ray = Ray::new(x, dir);
+                _ => a_d,
+            };
+            // The guide's estimate of the pixel, for its roulette and its splitting: the light
+            // along the camera ray, plus the ground's where the ray ends on it.
+            if depth == 1
+                && let Some(t) = table
+                && (roulette || splits_left > 0)
+            {
+                // Where the ray enters the air (a camera in orbit sits above the table's nodes).
+                let mut i = t.radiance(world, ray.at(iv.t0), ray.dir);
+                // For the splitting, the guide's in-scattering integrated along the ray where
+                // the collision importance has it: one lookup where the ray enters the air
+                // averages a cell of directions, which for a ray grazing the limb from orbit
+                // is far from the ray's own light (there it made most paths split, for no
+                // change in variance).
+                let mut i2 = importance.as_ref().map_or(i, |imp| imp.total());
+                if iv.hits_ground && albedo > 0.0 {
+                    let tr = tau_full.map_or(1.0, |tau| (-tau.mean()).exp());
+                    let g = tr * albedo * t.ground_radiance(world, ray.at(iv.t1));
+                    i += g;
+                    i2 += g;
+                }
+                i_pix = Some(i);
+                i_split = Some(i2);
             }
-            None if iv.hits_ground => {
-                // The ground: NEE of a light, then the bounce (cosine-distributed, or mixed with
-                // the guide's below).
-                if !survives || albedo <= 0.0 {
-                    break;
-                }
-                beta = beta / q;
-                // No collision on this segment: probability (1 − a_d) T_k for each hero k.
-                let tr = tau_full.exp_neg();
-                beta *= tr / (pass * tr[0]);
-                r = r * tr / tr[0];
-                let (x, n) = world.ground.surface_frame(ray.at(iv.t1));
-                let (omega_u, u_bounce) = (st.uniform2(), st.uniform2());
-                let (li, pmf, omega) = world.sample_light(omega_u);
-                let cos = omega.dot(n);
-                if cos > 0.0 {
-                    let to_light = Ray::new(x, omega);
-                    let tau_light = atm.optical_depth_to_space(&to_light, &ps.k);
-                    let c =
-                        beta * tau_light.exp_neg() * ps.irradiance[li] * (albedo / PI * cos / (pmf * mis.combine(r)));
-                    add(&mut out, depth, c);
-                }
-                // The bounce: cosine-distributed, or (share α_g, at a guided vertex) from the
-                // guide's light on a horizontal surface, one-sample MIS of the two
-                // (`cos/π / ((1 − α_g) cos/π + α_g p_g)`; the same for every wavelength).
-                let cosine = |u: [f64; 2]| Frame::from_z(n).to_world(cosine_hemisphere(u)).normalize();
-                let dir = match mixture.guide {
-                    Some((table, a_g)) if a_g > 0.0 => {
-                        let dir = if u_bounce[0] < a_g {
-                            let u0 = (u_bounce[0] / a_g).min(1.0 - f64::EPSILON);
-                            table.sample_ground(world, x, [u0, u_bounce[1]])
-                        } else {
-                            let u0 = ((u_bounce[0] - a_g) / (1.0 - a_g)).clamp(0.0, 1.0 - f64::EPSILON);
-                            cosine([u0, u_bounce[1]])
+            // Next-event estimation of a light along this segment, the light chosen (with several
+            // lights and the guide) by the guide's light from along the segment.
+            let selection = match table {
+                Some(t) if world.lights().len() > 1 => t.nee_selection(world, ray.at(iv.t0), ray.dir),
+                _ => *world.light_selection(),
+            };
+            if let Some(n) = segment_nee(
+                world,
+                &selection,
+                sampler,
+                &ray,
+                iv,
+                ps,
+                omega_u,
+                u_nee,
+                full.as_ref(),
+                fine,
+            ) {
+                let competing = if light_mis { q } else { 0.0 };
+                let shares = mixture.shares(|| n.densities);
+                let p_dir = mixture.density(world, n.x, n.omega, shares, n.p_phase, n.sigma_s);
+                let p_escape = match &importance {
+                    // Ω (a_d p_g + (1 − a_d) p_ff) p_dir (1 − a_next) T★ (without the columns the
+                    // path cannot fly, and the competing strategy has no share).
+                    Some(imp) => {
+                        let pg = match tau_full {
+                            Some(tau) => guided_density(imp, n.t, n.escape_pre, tau, n.solid_angle),
+                            None => SampledSpectrum::zero(),
                         };
-                        let cos = dir.dot(n);
-                        if !(cos > 0.0) {
+                        SampledSpectrum::from_fn(|k| {
+                            ((1.0 - a_d) * n.escape_pre[k] + a_d * pg[k]) * p_dir[k] * (1.0 - a_next) * n.t_light[k]
+                        })
+                    }
+                    None if a_next > 0.0 => n.p_escape_with(p_dir) * (1.0 - a_next),
+                    None => n.p_escape_with(p_dir),
+                };
+                let denom = mis.combine(r * (n.p_nee + p_escape * competing));
+                if denom > 0.0 {
+                    add(&mut out, depth, beta * n.f / denom);
+                }
+            }
+            // The night sky's own light reaching this segment's start (the path so far has
+            // `depth − 1` scattering events): emission along it, and the background if it leaves
+            // the atmosphere.
+            if night {
+                let full = full.as_ref().expect("computed for the night sky's light");
+                let c = night_light(atm, ps, &ray, iv, full, st.uniform());
+                let denom = mis.combine(r);
+                if denom > 0.0 && !c.is_zero() {
+                    add(&mut out, depth - 1, beta * c / denom);
+                    if depth == 1 {
+                        out.emitted += beta * c / denom;
+                    }
+                }
+            }
+            if !fly {
+                break;
+            }
+            let survives = q > 0.0 && u_rr < q;
+
+            // The path's own collision: free flight with the hero's extinction, or (share a_d)
+            // from the guide's importance along the segment.
+            let full = full.expect("computed whenever the path flies");
+            let tau_full = tau_full.expect("computed with the columns");
+            let collision = match &importance {
+                Some(imp) if u_ff < a_d => {
+                    let u = u_ff / a_d;
+                    if imp.total() > 0.0 {
+                        let t = imp.sample(u).expect("an importance with mass");
+                        let s = (t - iv.t0).clamp(0.0, iv.t1 - iv.t0);
+                        Some((s, atm.columns_r_mu(ra, mua, s)))
+                    } else {
+                        // Nothing to guide by: a free flight forced inside the segment.
+                        let o = opacity(tau_full[0]);
+                        if !(o > 0.0) {
                             break;
                         }
-                        let p = (1.0 - a_g) * cos / PI + a_g * table.pdf_ground(world, x, dir);
-                        beta *= albedo * (cos / PI) / p;
-                        dir
+                        let tau_target = -(-u * o).ln_1p();
+                        atm.invert_in_segment(ra, mua, iv.t1 - iv.t0, &full, tau_target, &weights_h)
                     }
-                    _ => {
-                        beta *= albedo;
-                        cosine(u_bounce)
+                }
+                _ => {
+                    let u = if a_d > 0.0 { (u_ff - a_d) / (1.0 - a_d) } else { u_ff };
+                    let tau_target = -(-u).ln_1p();
+                    atm.invert_in_segment(ra, mua, iv.t1 - iv.t0, &full, tau_target, &weights_h)
+                }
+            };
+            // The probability of passing the segment, over T.
+            let pass = 1.0 - a_d;
+            match collision {
+                Some((s, col)) => {
+                    if !survives {
+                        break;
                     }
-                };
-                ray = Ray::new(x, dir);
-                // A light seen by a ground bounce is left to the ground NEE.
-                phase_vertex = None;
-            }
-            None => {
-                // Escaped to space. A phase-sampled direction into a light's disk counts with
-                // its MIS weight (the camera ray's own view of the lights was added above); the
-                // path had one event fewer than this segment's depth.
-                if light_mis && let Some(pv) = phase_vertex {
+                    beta = beta / q;
+                    // Scatter in the medium.
+                    let t = iv.t0 + s;
+                    let tau = Atmosphere::tau_from_columns(&col, &ps.k);
+                    let x = ray.at(t);
+                    let d = atm.densities(x.length());
+                    let (sigma_s, sigma_t) = Atmosphere::sigma_from_densities(&d, &ps.k);
+                    let p_ff = sigma_t * tau.exp_neg();
+                    let p_ff = match &importance {
+                        Some(imp) => {
+                            let pg = guided_density(imp, t, p_ff, tau_full, 1.0);
+                            SampledSpectrum::from_fn(|k| (1.0 - a_d) * p_ff[k] + a_d * pg[k])
+                        }
+                        None => p_ff,
+                    };
+                    if sigma_s[0] <= 0.0 || p_ff[0] <= 0.0 {
+                        break;
+                    }
+                    // Pick a constituent in proportion to its hero scattering, sample its phase.
+                    let hero_scattering: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|i| ps.k.sigma_s[i][0] * d[i]);
+                    // (With a lobe or the guide: from their mixture with it.)
+                    let shares = mixture.shares(|| d);
+                    let (dir, mu) = mixture.sample(
+                        world,
+                        x,
+                        ray.dir,
+                        shares,
+                        &hero_scattering[..ps.k.count],
+                        sigma_s[0],
+                        ps.wl.lambda[0],
+                        u_dir,
+                    );
+                    // Per wavelength: f = T σ_s,mix(μ); pdf = p_ff · p_phase,mix(μ) (star-directed:
+                    // p_ff · q, the mixture with the lobe, for every wavelength as hero).
+                    let mut f = SampledSpectrum::zero();
+                    for i in 0..ps.k.count {
+                        if d[i] > 0.0 {
+                            f += ps.k.sigma_s[i] * (atm.constituents[i].phase.eval(mu, &ps.wl) * d[i]);
+                        }
+                    }
+                    let p_dir = SampledSpectrum::from_fn(|k| if sigma_s[k] > 0.0 { f[k] / sigma_s[k] } else { 0.0 });
+                    let p_dir = mixture.density(world, x, dir, shares, p_dir, sigma_s);
+                    let p = p_ff * p_dir;
+                    beta = beta * tau.exp_neg() * f / p[0];
+                    r = r * p / p[0];
+                    phase_vertex = Some(PhaseVertex {
+                        ray,
+                        iv,
+                        t,
+                        sampler,
+                        fine,
+                        p_b: p * q,
+                        selection,
+                    });
+                    ray = Ray::new(x, dir);
+                }
+                None if iv.hits_ground => {
+                    // The ground: NEE of a light, then the bounce (cosine-distributed, or mixed with
+                    // the guide's below).
+                    if !survives || albedo <= 0.0 {
+                        break;
+                    }
+                    beta = beta / q;
+                    // No collision on this segment: probability (1 − a_d) T_k for each hero k.
                     let tr = tau_full.exp_neg();
-                    let (beta, r) = (beta * tr / (pass * tr[0]), r * tr / tr[0]);
-                    let tr = tr * pass;
-                    for (li, light) in world.lights().iter().enumerate() {
-                        if light.contains(ray.dir) {
-                            let ratio = p_nee_over_p_b(world, ps, &pv, li, ray.dir, tr);
-                            let denom = mis.combine(r * (SampledSpectrum::splat(1.0) + ratio));
-                            if denom > 0.0 {
-                                add(
-                                    &mut out,
-                                    depth - 1,
-                                    beta * ps.irradiance[li] / (light.solid_angle() * denom),
-                                );
+                    beta *= tr / (pass * tr[0]);
+                    r = r * tr / tr[0];
+                    let (x, n) = world.ground.surface_frame(ray.at(iv.t1));
+                    let (omega_u, u_bounce) = (st.uniform2(), st.uniform2());
+                    let (li, pmf, omega) = world.sample_light(omega_u);
+                    let cos = omega.dot(n);
+                    if cos > 0.0 {
+                        let to_light = Ray::new(x, omega);
+                        let tau_light = atm.optical_depth_to_space(&to_light, &ps.k);
+                        let c = beta
+                            * tau_light.exp_neg()
+                            * ps.irradiance[li]
+                            * (albedo / PI * cos / (pmf * mis.combine(r)));
+                        add(&mut out, depth, c);
+                    }
+                    // The bounce: cosine-distributed, or (share α_g, at a guided vertex) from the
+                    // guide's light on a horizontal surface, one-sample MIS of the two
+                    // (`cos/π / ((1 − α_g) cos/π + α_g p_g)`; the same for every wavelength).
+                    let cosine = |u: [f64; 2]| Frame::from_z(n).to_world(cosine_hemisphere(u)).normalize();
+                    let dir = match mixture.guide {
+                        Some((table, a_g)) if a_g > 0.0 => {
+                            let dir = if u_bounce[0] < a_g {
+                                let u0 = (u_bounce[0] / a_g).min(1.0 - f64::EPSILON);
+                                table.sample_ground(world, x, [u0, u_bounce[1]])
+                            } else {
+                                let u0 = ((u_bounce[0] - a_g) / (1.0 - a_g)).clamp(0.0, 1.0 - f64::EPSILON);
+                                cosine([u0, u_bounce[1]])
+                            };
+                            let cos = dir.dot(n);
+                            if !(cos > 0.0) {
+                                break;
+                            }
+                            let p = (1.0 - a_g) * cos / PI + a_g * table.pdf_ground(world, x, dir);
+                            beta *= albedo * (cos / PI) / p;
+                            dir
+                        }
+                        _ => {
+                            beta *= albedo;
+                            cosine(u_bounce)
+                        }
+                    };
+                    ray = Ray::new(x, dir);
+                    // A light seen by a ground bounce is left to the ground NEE.
+                    phase_vertex = None;
+                }
+                None => {
+                    // Escaped to space. A phase-sampled direction into a light's disk counts with
+                    // its MIS weight (the camera ray's own view of the lights was added above); the
+                    // path had one event fewer than this segment's depth.
+                    if light_mis && let Some(pv) = phase_vertex {
+                        let tr = tau_full.exp_neg();
+                        let (beta, r) = (beta * tr / (pass * tr[0]), r * tr / tr[0]);
+                        let tr = tr * pass;
+                        for (li, light) in world.lights().iter().enumerate() {
+                            if light.contains(ray.dir) {
+                                let ratio = p_nee_over_p_b(world, ps, &pv, li, ray.dir, tr);
+                                let denom = mis.combine(r * (SampledSpectrum::splat(1.0) + ratio));
+                                if denom > 0.0 {
+                                    add(
+                                        &mut out,
+                                        depth - 1,
+                                        beta * ps.irradiance[li] / (light.solid_angle() * denom),
+                                    );
+                                }
                             }
                         }
                     }
+                    break;
                 }
+            }
+            if !beta.is_finite() || beta.is_zero() {
                 break;
             }
         }
-        if !beta.is_finite() || beta.is_zero() {
+        let Some(next) = waiting.pop() else {
             break;
-        }
+        };
+        (beta, r, ray, phase_vertex, first_depth) = next;
     }
     let out = Radiance::from_layers(out);
     debug_assert!(out.total.is_finite(), "non-finite path estimate {:?}", out.total);

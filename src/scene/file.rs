@@ -380,6 +380,10 @@ pub struct RenderSection {
     /// the light the guide expects ahead of it, relative to the guide's estimate of the pixel
     /// (a dim path heading for bright light is kept); `false` is the throughput alone.
     pub guide_roulette: bool,
+    /// `"guided"`, `"twilight"`: at most this many extra branches of one camera path by
+    /// splitting where the light the guide expects ahead, times the throughput, is at least
+    /// twice its estimate of the pixel (0 to 64; 0 is no splitting).
+    pub guide_split: u32,
 }
 impl Default for RenderSection {
     fn default() -> Self {
@@ -398,6 +402,7 @@ impl Default for RenderSection {
             guide_orders: 3,
             guide_distance_fraction: 0.7,
             guide_roulette: true,
+            guide_split: 16,
             sampler: DistanceSamplerKind::ShadowAware,
             mis: HeroMis::Balance,
             wavelength_nm: None,
@@ -790,6 +795,12 @@ impl SceneFile {
             "render.guide_distance_fraction",
             r.guide_distance_fraction,
             "must be in [0, 1)",
+        )?;
+        check(
+            r.guide_split <= 64,
+            "render.guide_split",
+            r.guide_split,
+            "must be 0–64 (extra branches of one camera path; 0 is no splitting)",
         )?;
         check(
             (1..=4).contains(&r.guide_orders),

@@ -306,6 +306,7 @@ impl Scene {
                         product_nee: rs.guide_product_nee,
                         distance_fraction: rs.guide_distance_fraction,
                         roulette: rs.guide_roulette,
+                        split: rs.guide_split,
                         table: guide_for(rs, guide_world_key(&file, world.lights().len()), reuse),
                     }),
                 },
@@ -393,6 +394,7 @@ impl Scene {
         f.render.guide_orders = d.guide_orders;
         f.render.guide_distance_fraction = d.guide_distance_fraction;
         f.render.guide_roulette = d.guide_roulette;
+        f.render.guide_split = d.guide_split;
         f.render.sampler = DistanceSamplerKind::ShadowAware;
         f.render.spp = 1;
         f.render.seed = 0;
