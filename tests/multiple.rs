@@ -358,6 +358,92 @@ fn guided_agrees_with_the_baseline() {
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
+/// The mean and standard error of the green value an image's pixel gets from the line of sight
+/// (elevation, azimuth) — hero wavelengths over the visible, as a render draws them, so that
+/// the spectral MIS ratios differ from 1 — for the whole path and for its singly and multiply
+/// scattered parts, and the red and blue values of the whole: `[(mean, stderr); 5]`.
+fn hero_line(scene: &Scene, el: f64, az: f64, n: u64, seed: u64) -> [(f64, f64); 5] {
+    use dusk::integrator::PathSpectra;
+    use dusk::math::Ray;
+    use dusk::sampling::Stream;
+    use dusk::spectral::SampledWavelengths;
+    use rayon::prelude::*;
+    let ray = Ray::new(scene.camera_position(), scene.view_direction(el, az));
+    let sums = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let mut st = Stream::new(i, 3, seed);
+            let wl = SampledWavelengths::sample_visible(st.uniform());
+            let ps = PathSpectra::new(&scene.world, wl);
+            let l = scene.integrator.radiance(&scene.world, &ray, &ps, &mut st);
+            let rgb = |v| dusk::film::sample_to_rgb(&wl, v);
+            let total = rgb(l.total);
+            let v = [
+                total[1],
+                rgb(l.layers.single)[1],
+                rgb(l.layers.multiple)[1],
+                total[0],
+                total[2],
+            ];
+            let mut out = [0.0; 10];
+            for k in 0..5 {
+                out[k] = v[k];
+                out[5 + k] = v[k] * v[k];
+            }
+            out
+        })
+        .reduce(|| [0.0; 10], |a, b| std::array::from_fn(|k| a[k] + b[k]));
+    let nf = n as f64;
+    std::array::from_fn(|k| {
+        let m = sums[k] / nf;
+        (m, ((sums[5 + k] / nf - m * m).max(0.0) / (nf - 1.0)).sqrt())
+    })
+}
+
+/// Splitting's branches carry the state of the path: on the limb seen from orbit at −12°, where
+/// splitting alone (the guide's lookup for its pixel estimate) splits most paths, with hero
+/// wavelengths as a render draws them and the paths cut at three events (a branch restarted at
+/// an earlier depth files its light under fewer events and goes deeper: t = 80 on the single
+/// scattering, checked), splitting agrees with the same estimator without it (different seeds,
+/// Welch) on the pixel's green value, its single and multiple scattering, and its red and blue
+/// values, each with 4σ of the difference at most 3 % of the value. (A branch that restarts its
+/// spectral MIS ratios at 1 is not caught, and need not be: its weights are then the balance
+/// heuristic over the rest of the path, which still sum to 1 over the hero wavelengths.)
+#[test]
+fn split_branches_carry_the_state_of_the_path() {
+    let (star, alt, el, az) = (-12.0, 400_000.0, -19.5, 45.0);
+    let alone = TECHNIQUES[6].1;
+    assert_eq!(TECHNIQUES[6].0, "splitting");
+    let with = |split: u32, seed: usize| {
+        let mut sets: Vec<String> = alone.iter().map(|s| s.to_string()).collect();
+        sets.push("render.max_depth=3".into());
+        sets.push(format!("render.guide_split={split}"));
+        let refs: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
+        guided_scene(star, alt, seed, &refs)
+    };
+    let n = 300_000;
+    let split = hero_line(&with(16, 1), el, az, n, 11);
+    let plain = hero_line(&with(0, 2), el, az, n, 12);
+    let mut failures = Vec::new();
+    for (k, part) in ["green", "single (green)", "multiple (green)", "red", "blue"]
+        .iter()
+        .enumerate()
+    {
+        let ((a, sa), (b, sb)) = (split[k], plain[k]);
+        let se = (sa * sa + sb * sb).sqrt();
+        let t = (a - b) / se;
+        let msg = format!(
+            "{part}: split {a:.4e} ± {sa:.1e}, without {b:.4e} ± {sb:.1e} (t = {t:.2}, 4σ {:.1} %)",
+            400.0 * se / b
+        );
+        println!("{msg}");
+        if !(t.abs() < 4.0 && b > 0.0 && 4.0 * se <= 0.03 * b) {
+            failures.push(msg);
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
 /// A deliberately wrong guide costs variance, not bias: with the table flipped in `μ` (light
 /// expected from below the horizon; at −5.711° from 10 km, 2° above the horizon towards the
 /// star, and on the ground seen from 1 m, where the ground's bounce then draws every guided

@@ -208,9 +208,11 @@ pub struct Guided {
     /// the throughput alone, as before.
     pub roulette: bool,
     /// Splitting by the guide (the other half of Vorba & Křivánek's ADRRS): at the start of a
-    /// segment after the first vertex, where `s = β L̃(x, ω)/Ĩ ≥ 2` (the roulette's ratio), the
-    /// path goes on as `min(⌊s⌋, 8)` branches, each with `1/n` of its throughput, until the
-    /// camera path has made `split` extra branches (0: no splitting). A path that carries a
+    /// segment after the first vertex, where `s = β L̃(x, ω)/Ĩ ≥ 4` (`multiple::SPLIT_AT`; `Ĩ`
+    /// the camera ray's collision importance integrated along it, plus the ground's light, or
+    /// where the guided collisions are off the roulette's lookup), the path goes on as `⌊s/2⌋`
+    /// branches, each with `1/n` of its throughput, as long as the camera path has made fewer
+    /// than `split` extra branches (0: no splitting; `n` then capped by what is left). A path that carries a
     /// large weight into bright light — a long grazing segment from the shadowed air into the
     /// sunlit air far away, or a throughput grown by many mixture weights — spreads its one
     /// bright NEE over several independent ones. Any `n` chosen from the path so far keeps the

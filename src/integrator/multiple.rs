@@ -51,11 +51,10 @@ pub const RR_FLOOR_ROULETTE: f64 = 0.1;
 
 /// Splitting by the guide ([`super::Guided::split`]): a path splits where its throughput times
 /// the guide's light ahead is at least `SPLIT_AT` times the guide's estimate of the pixel, into
-/// `⌊s/(SPLIT_AT/2)⌋` branches (each then carries about `SPLIT_AT/2` times the pixel's light), at
-/// most `SPLIT_MAX`.
+/// `⌊s/(SPLIT_AT/2)⌋` branches (each then carries about `SPLIT_AT/2` times the pixel's light,
+/// below `SPLIT_AT`, so that a branch does not split again where it starts), as many as the
+/// camera path's budget has left.
 pub const SPLIT_AT: f64 = 4.0;
-/// The most branches one split makes.
-pub const SPLIT_MAX: u32 = 8;
 
 /// A path's throughput for its roulette and splitting: the lanes' largest `β`, over the mean of
 /// the spectral MIS ratios.
@@ -182,7 +181,8 @@ pub fn multiple_scattering(
             {
                 let s = throughput_scale(beta, r) * l / i;
                 if s >= SPLIT_AT {
-                    let n = ((s / (0.5 * SPLIT_AT)).min(SPLIT_MAX as f64) as u32).min(splits_left + 1);
+                    // ⌊s/2⌋ ≥ 2 (s may be infinite: the cast saturates), within the budget.
+                    let n = ((s / (0.5 * SPLIT_AT)) as u32).min(splits_left.saturating_add(1));
                     beta = beta / n as f64;
                     for _ in 1..n {
                         waiting.push((beta, r, ray, phase_vertex, depth));

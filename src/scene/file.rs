@@ -382,7 +382,7 @@ pub struct RenderSection {
     pub guide_roulette: bool,
     /// `"guided"`, `"twilight"`: at most this many extra branches of one camera path by
     /// splitting where the light the guide expects ahead, times the throughput, is at least
-    /// twice its estimate of the pixel (0 to 64; 0 is no splitting).
+    /// 4 times its estimate of the pixel (0 to 64; 0 is no splitting).
     pub guide_split: u32,
 }
 impl Default for RenderSection {

@@ -59,7 +59,7 @@ pub fn firefly_error_share(film: &Film, reference: &[[f64; 3]]) -> f64 {
 /// `f` a hundredth of the reference's mean `√(Σ_c r_c²)`, so that a nearly black pixel is not
 /// judged by its relative error alone. Unlike [`firefly_share`] and [`firefly_error_share`] it
 /// does not depend on how the image's brightness is spread: noise of the same relative size in
-/// every pixel gives a few times 0.001 (Gaussian noise's largest 0.1 % of squares, about 0.01),
+/// every pixel gives about 0.012 (the largest 0.1 % of Gaussian noise's squares),
 /// a few pixels far off their value give near 1, however bright or dim those pixels are.
 pub fn firefly_relative_share(film: &Film, reference: &[[f64; 3]]) -> f64 {
     assert_eq!(film.pixels.len(), reference.len(), "image and reference sizes differ");
@@ -173,8 +173,8 @@ mod tests {
     /// image's brightness is spread: the same relative noise on a flat image and on one whose
     /// halves differ 30× gives the same share, near Gaussian noise's (about 0.012 for the
     /// largest 2 of 2000 squares); one dim pixel six times its value takes most of it, where
-    /// the brightest pixels' share of the error does not move; a black pixel with a tiny error does
-    /// not count as infinitely wrong.
+    /// the brightest pixels' share of the error does not move; a nearly black pixel off by its own
+    /// value does not count as wrong as a firefly.
     #[test]
     fn firefly_relative_share_finds_fireflies_wherever_they_lie() {
         let mut rng = crate::sampling::Stream::new(7, 0, 0);
@@ -217,11 +217,12 @@ mod tests {
         let (f0, r0) = image(&spread, None);
         let abs0 = firefly_error_share(&f0, &r0);
         assert!((abs - abs0).abs() < 0.1 * abs0, "{abs} vs {abs0}");
-        // A black reference pixel with a tiny error is judged against the floor.
+        // A nearly black reference pixel off by its own value is judged against the floor
+        // (without it, its relative error 1 would be a sixth of the total).
         let (mut f, mut r) = image(&spread, None);
-        r[3] = [0.0; 3];
+        r[3] = [1e-6; 3];
         f.pixels[3] = PixelStats::default();
-        f.pixels[3].add([1e-9; 3]);
+        f.pixels[3].add([2e-6; 3]);
         let black = firefly_relative_share(&f, &r);
         assert!((black - even_spread).abs() < 0.002, "{black} vs {even_spread}");
     }
