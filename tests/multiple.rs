@@ -103,18 +103,33 @@ fn against(
     base: &dusk::probe::ProbeResult,
     most: f64,
 ) -> Option<String> {
-    let t = welch(g, base);
-    let resolution = 4.0 * (g.stderr.powi(2) + base.stderr.powi(2)).sqrt() / base.radiance;
+    against_values(
+        line,
+        name,
+        (g.radiance, g.stderr),
+        base_name,
+        (base.radiance, base.stderr),
+        most,
+    )
+}
+
+/// [`against`] for two (mean, standard error) pairs.
+fn against_values(
+    line: &str,
+    name: &str,
+    (g, sg): (f64, f64),
+    base_name: &str,
+    (b, sb): (f64, f64),
+    most: f64,
+) -> Option<String> {
+    let t = (g - b) / (sg * sg + sb * sb).sqrt();
+    let resolution = 4.0 * (sg * sg + sb * sb).sqrt() / b;
     let msg = format!(
-        "{line}: {name} {:.4e} ± {:.1e}, {base_name} {:.4e} ± {:.1e} (t = {t:.2}, 4σ {:.1} %)",
-        g.radiance,
-        g.stderr,
-        base.radiance,
-        base.stderr,
+        "{line}: {name} {g:.4e} ± {sg:.1e}, {base_name} {b:.4e} ± {sb:.1e} (t = {t:.2}, 4σ {:.1} %)",
         100.0 * resolution
     );
     println!("{msg}");
-    (t.abs() >= 4.0 || !(base.radiance > 0.0 && resolution <= most)).then_some(msg)
+    (t.abs() >= 4.0 || !(b > 0.0 && resolution <= most)).then_some(msg)
 }
 
 /// The light MIS (NEE weighted against phase-sampled escapes into the star) is unbiased also
@@ -358,52 +373,44 @@ fn guided_agrees_with_the_baseline() {
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
-/// The mean and standard error of the green value an image's pixel gets from the line of sight
-/// (elevation, azimuth) — hero wavelengths over the visible, as a render draws them, so that
-/// the spectral MIS ratios differ from 1 — for the whole path and for its singly and multiply
-/// scattered parts, and the red and blue values of the whole: `[(mean, stderr); 5]`.
-fn hero_line(scene: &Scene, el: f64, az: f64, n: u64, seed: u64) -> [(f64, f64); 5] {
-    use dusk::integrator::PathSpectra;
-    use dusk::math::Ray;
-    use dusk::sampling::Stream;
-    use dusk::spectral::SampledWavelengths;
-    use rayon::prelude::*;
-    let ray = Ray::new(scene.camera_position(), scene.view_direction(el, az));
-    let sums = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            let mut st = Stream::new(i, 3, seed);
-            let wl = SampledWavelengths::sample_visible(st.uniform());
-            let ps = PathSpectra::new(&scene.world, wl);
-            let l = scene.integrator.radiance(&scene.world, &ray, &ps, &mut st);
-            let rgb = |v| dusk::film::sample_to_rgb(&wl, v);
-            let total = rgb(l.total);
-            let v = [
-                total[1],
-                rgb(l.layers.single)[1],
-                rgb(l.layers.multiple)[1],
-                total[0],
-                total[2],
-            ];
-            let mut out = [0.0; 10];
-            for k in 0..5 {
-                out[k] = v[k];
-                out[5 + k] = v[k] * v[k];
-            }
-            out
-        })
-        .reduce(|| [0.0; 10], |a, b| std::array::from_fn(|k| a[k] + b[k]));
-    let nf = n as f64;
+/// The green value, its single and multiple scattering, and the red and blue values that a
+/// render gives the line of sight (elevation, azimuth from the star) — hero wavelengths over the
+/// visible, as in any image — as `[(mean, stderr); 5]`: eight pixels of a pinhole camera 0.001°
+/// wide looking along it (the render's rows run in parallel), `spp` samples each, independent
+/// draws (so that each pixel's standard error is honest), pooled.
+fn rendered_line(scene: &Scene, el: f64, az: f64, spp: u32) -> [(f64, f64); 5] {
+    let camera = [
+        "camera.type=pinhole".to_string(),
+        "camera.fov_deg=0.001".into(),
+        format!("camera.pitch_deg={el}"),
+        format!("camera.heading_deg={}", scene.star_azimuth_deg() + az),
+        "camera.width=1".into(),
+        "camera.height=8".into(),
+        format!("render.spp={spp}"),
+        "render.pixel_sampler=independent".into(),
+    ];
+    let film = dusk::render::render(&scene.with_changes(&[], &camera).unwrap(), None);
+    let layers = film.layers.as_ref().expect("the multiple integrator keeps its layers");
+    let rows = film.pixels.len() as f64;
+    // Per pixel: (statistics, channel) of each of the five values.
+    let parts = |i: usize| -> [(dusk::film::PixelStats, usize); 5] {
+        let (p, l) = (film.pixels[i], layers[i]);
+        [(p, 1), (l[1], 1), (l[2], 1), (p, 0), (p, 2)]
+    };
     std::array::from_fn(|k| {
-        let m = sums[k] / nf;
-        (m, ((sums[5 + k] / nf - m * m).max(0.0) / (nf - 1.0)).sqrt())
+        let (m, v) = (0..film.pixels.len())
+            .map(|i| parts(i)[k])
+            .fold((0.0f64, 0.0f64), |(m, v), (p, c)| {
+                (m + p.mean[c], v + p.stderr()[c].powi(2))
+            });
+        (m / rows, v.sqrt() / rows)
     })
 }
 
 /// Splitting's branches carry the state of the path: on the limb seen from orbit at −12°, where
 /// splitting alone (the guide's lookup for its pixel estimate) splits most paths, with hero
 /// wavelengths as a render draws them and the paths cut at three events (a branch restarted at
-/// an earlier depth files its light under fewer events and goes deeper: t = 80 on the single
+/// an earlier depth files its light under fewer events and goes deeper: t = 78 on the single
 /// scattering, checked), splitting agrees with the same estimator without it (different seeds,
 /// Welch) on the pixel's green value, its single and multiple scattering, and its red and blue
 /// values, each with 4σ of the difference at most 3 % of the value. (A branch that restarts its
@@ -421,26 +428,14 @@ fn split_branches_carry_the_state_of_the_path() {
         let refs: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
         guided_scene(star, alt, seed, &refs)
     };
-    let n = 300_000;
-    let split = hero_line(&with(16, 1), el, az, n, 11);
-    let plain = hero_line(&with(0, 2), el, az, n, 12);
-    let mut failures = Vec::new();
-    for (k, part) in ["green", "single (green)", "multiple (green)", "red", "blue"]
+    let spp = 300_000 / 8;
+    let split = rendered_line(&with(16, 1), el, az, spp);
+    let plain = rendered_line(&with(0, 2), el, az, spp);
+    let failures: Vec<String> = ["green", "single (green)", "multiple (green)", "red", "blue"]
         .iter()
         .enumerate()
-    {
-        let ((a, sa), (b, sb)) = (split[k], plain[k]);
-        let se = (sa * sa + sb * sb).sqrt();
-        let t = (a - b) / se;
-        let msg = format!(
-            "{part}: split {a:.4e} ± {sa:.1e}, without {b:.4e} ± {sb:.1e} (t = {t:.2}, 4σ {:.1} %)",
-            400.0 * se / b
-        );
-        println!("{msg}");
-        if !(t.abs() < 4.0 && b > 0.0 && 4.0 * se <= 0.03 * b) {
-            failures.push(msg);
-        }
-    }
+        .filter_map(|(k, part)| against_values(part, "split", split[k], "without", plain[k], 0.03))
+        .collect();
     assert!(failures.is_empty(), "{failures:#?}");
 }
 

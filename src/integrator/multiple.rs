@@ -164,11 +164,11 @@ pub fn multiple_scattering(
     loop {
         for depth in first_depth..=max_depth {
             // The guide's light ahead along this segment, for its roulette (from the third
-            // vertex) and its splitting (from the second), where it has an estimate of the pixel.
+            // vertex; none on the last segment, where the path stops anyway) and its splitting
+            // (from the second), where it has an estimate of the pixel.
+            let wanted = (roulette && depth >= 3 && depth < max_depth) || (splits_left > 0 && depth >= 2);
             let light_ahead = match (table, i_pix) {
-                (Some(t), Some(i)) if i > 0.0 && ((roulette && depth >= 3) || (splits_left > 0 && depth >= 2)) => {
-                    Some(t.radiance(world, ray.origin, ray.dir))
-                }
+                (Some(t), Some(i)) if i > 0.0 && wanted => Some(t.radiance(world, ray.origin, ray.dir)),
                 _ => None,
             };
             // Splitting: where the throughput times the light ahead is at least SPLIT_AT times
@@ -286,21 +286,20 @@ pub fn multiple_scattering(
                 && (roulette || splits_left > 0)
             {
                 // Where the ray enters the air (a camera in orbit sits above the table's nodes).
-                let mut i = t.radiance(world, ray.at(iv.t0), ray.dir);
+                let lookup = t.radiance(world, ray.at(iv.t0), ray.dir);
+                let ground = if iv.hits_ground && albedo > 0.0 {
+                    let tr = tau_full.map_or(1.0, |tau| (-tau.mean()).exp());
+                    tr * albedo * t.ground_radiance(world, ray.at(iv.t1))
+                } else {
+                    0.0
+                };
+                i_pix = Some(lookup + ground);
                 // For the splitting, the guide's in-scattering integrated along the ray where
                 // the collision importance has it: one lookup where the ray enters the air
                 // averages a cell of directions, which for a ray grazing the limb from orbit
                 // is far from the ray's own light (there it made most paths split, for no
                 // change in variance).
-                let mut i2 = importance.as_ref().map_or(i, |imp| imp.total());
-                if iv.hits_ground && albedo > 0.0 {
-                    let tr = tau_full.map_or(1.0, |tau| (-tau.mean()).exp());
-                    let g = tr * albedo * t.ground_radiance(world, ray.at(iv.t1));
-                    i += g;
-                    i2 += g;
-                }
-                i_pix = Some(i);
-                i_split = Some(i2);
+                i_split = Some(importance.as_ref().map_or(lookup, |imp| imp.total()) + ground);
             }
             // Next-event estimation of a light along this segment, the light chosen (with several
             // lights and the guide) by the guide's light from along the segment.

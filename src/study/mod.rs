@@ -41,11 +41,7 @@ pub fn firefly_share(film: &Film) -> f64 {
 /// sample variance overstates its error, and not alike in every pixel).
 pub fn firefly_error_share(film: &Film, reference: &[[f64; 3]]) -> f64 {
     assert_eq!(film.pixels.len(), reference.len(), "image and reference sizes differ");
-    let err = |i: usize| {
-        (0..3)
-            .map(|c| (film.pixels[i].mean[c] - reference[i][c]).powi(2))
-            .sum::<f64>()
-    };
+    let err = |i: usize| squared_error(film, reference, i);
     let total: f64 = (0..reference.len()).map(err).sum();
     if total <= 0.0 {
         return 0.0;
@@ -67,11 +63,12 @@ pub fn firefly_relative_share(film: &Film, reference: &[[f64; 3]]) -> f64 {
     let floor = 0.01 * reference.iter().map(|r| norm2(r).sqrt()).sum::<f64>() / reference.len().max(1) as f64;
     let mut rel: Vec<f64> = (0..reference.len())
         .map(|i| {
-            let d = (0..3)
-                .map(|c| (film.pixels[i].mean[c] - reference[i][c]).powi(2))
-                .sum::<f64>();
             let scale = norm2(&reference[i]).max(floor * floor);
-            if scale > 0.0 { d / scale } else { 0.0 }
+            if scale > 0.0 {
+                squared_error(film, reference, i) / scale
+            } else {
+                0.0
+            }
         })
         .collect();
     let total: f64 = rel.iter().sum();
@@ -80,6 +77,11 @@ pub fn firefly_relative_share(film: &Film, reference: &[[f64; 3]]) -> f64 {
     }
     rel.sort_by(|a, b| b.total_cmp(a));
     rel[..reference.len().div_ceil(1000)].iter().sum::<f64>() / total
+}
+
+/// Pixel `i`'s squared error against `reference`, summed over the channels.
+fn squared_error(film: &Film, reference: &[[f64; 3]], i: usize) -> f64 {
+    (0..3).map(|c| (film.pixels[i].mean[c] - reference[i][c]).powi(2)).sum()
 }
 
 /// The film's brightest 0.1 % of pixels (at least one), by the luminance of their means.
