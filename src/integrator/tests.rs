@@ -749,8 +749,8 @@ fn reference_sees_thin_constant_layers() {
 /// splitting: every place where the integrand may jump or kink is found here by its own
 /// formulas (sphere and cylinder crossings by the textbook quadratic, the terminator plane,
 /// periapses), the shadow is tested point by point, and each smooth piece gets composite
-/// 8-point Gauss-Legendre, for the camera column (accumulated), the scattering integral and
-/// the star column from every node.
+/// 8-point Gauss-Legendre, graded towards the piece's ends, for the camera column
+/// (accumulated), the scattering integral and the star column from every node.
 mod thin_layers {
     use super::*;
     use crate::atmosphere::{Atmosphere, Constituent, DensityProfile, SpectralCoefficient};
@@ -798,19 +798,33 @@ mod thin_layers {
     }
 
     /// Composite `m`-piece 8-point Gauss-Legendre of `f` over each piece between the sorted
-    /// `cuts` in `[a, b]`; calls `f(start of the sub-piece, t, weight)` at every node, in order.
+    /// `cuts` in `[a, b]`, in the variable `u` of `t = t₀ + (t₁ − t₀)(3u² − 2u³)`, which grades
+    /// the sub-pieces quadratically towards both ends of each piece; calls `f(start of the
+    /// sub-piece, t, weight)` at every node, in order.
+    ///
+    /// Where the star ray from a point of the camera ray grazes a sphere (a cylinder crossing,
+    /// one of the cuts), the star column has a square-root kink, `√(t − t_c)`: in `t` a uniform
+    /// rule converges there as `h^1.5` only (an exponential layer 22.0–26.3 km up, seen 3°
+    /// above the horizon with the star 3° down, was 9e-5 off at 512 pieces, 7e-6 at 2048 and
+    /// 1.1e-6 at 4096), in `u` the kink is smooth (the same case: 4e-6 at 16 pieces, 2e-8 at
+    /// 128).
     fn for_nodes(a: f64, b: f64, cuts: &mut Vec<f64>, m: usize, mut f: impl FnMut(f64, f64, f64)) {
         cuts.retain(|&t| t > a && t < b);
         cuts.push(a);
         cuts.push(b);
         cuts.sort_by(f64::total_cmp);
         let (x, w) = gauss_legendre(8);
+        let grade = |u: f64| u * u * (3.0 - 2.0 * u);
+        let slope = |u: f64| 6.0 * u * (1.0 - u);
+        let h = 1.0 / m as f64;
         for win in cuts.windows(2) {
-            let h = (win[1] - win[0]) / m as f64;
+            let len = win[1] - win[0];
             for k in 0..m {
-                let lo = win[0] + k as f64 * h;
+                let u_lo = k as f64 * h;
+                let lo = win[0] + len * grade(u_lo);
                 for i in 0..8 {
-                    f(lo, lo + 0.5 * h * (x[i] + 1.0), 0.5 * h * w[i]);
+                    let u = u_lo + 0.5 * h * (x[i] + 1.0);
+                    f(lo, win[0] + len * grade(u), 0.5 * h * w[i] * len * slope(u));
                 }
             }
         }
@@ -990,37 +1004,44 @@ mod thin_layers {
         (r, b)
     }
 
-    /// Pieces of the brute force in the property test below.
-    const BRUTE_PIECES: usize = 128;
+    /// Pieces of the brute force (per smooth piece) where the property test below starts.
+    const BRUTE_PIECES: usize = 32;
 
     /// The brute force has converged: doubling its pieces changes it by far less than the
-    /// 1e-4 asserted (the square-root kinks converge as h^1.5). The last case is one the
-    /// property test found with 32 pieces (an exponential layer 60–65 km up seen from the
-    /// ground 3° above the horizon: 32 pieces were 3.2e-4 off, 64 2.9e-5, 128 2.3e-7).
+    /// 1e-4 asserted. The last three cases converged slowest under the uniform rule the graded
+    /// one replaced (see [`for_nodes`]): an exponential layer 60–65 km up seen from the ground
+    /// 3° above the horizon (3.2e-4 off at 32 uniform pieces, 2.3e-7 at 128; graded 8e-10 at
+    /// 32), a constant layer 100 m thick 26.1 km up seen 3° up with the star 3° down (0.45 off
+    /// at 128 uniform pieces, 4.5e-8 at 4096; graded 1.5e-6 at 32, 5e-9 at 64) and a layer
+    /// 22.0–26.3 km up (graded 1.7e-6 at 32, 1.6e-7 at 64).
     #[test]
     fn brute_force_has_converged() {
-        let grazing = (2, 59_796.755, 4_848.349, 0.6, 0.467, false, 0, 3);
+        let thin = (0, 26_100.0, 100.0, 0.5, 0.5, false, 0, 2);
         for (kind, bottom, thick, shape, tau, bg, view, star) in [
             (0, 30_000.0, 700.0, 0.3, 0.5, true, 0, 3),
             (1, 30_000.0, 700.0, 0.3, 0.5, true, 4, 2),
             (2, 30_000.0, 700.0, 0.3, 0.5, true, 5, 3),
             (0, 30_000.0, 700.0, 0.3, 0.5, true, 1, 1),
-            grazing,
+            (2, 59_796.755, 4_848.349, 0.6, 0.467, false, 0, 3),
+            thin,
+            (0, 22_001.0, 4_282.0, 0.5, 0.5, true, 0, 2),
         ] {
             let (_, a) = case(kind, bottom, thick, shape, tau, bg, view, star, BRUTE_PIECES);
             let (_, b) = case(kind, bottom, thick, shape, tau, bg, view, star, 2 * BRUTE_PIECES);
             assert!((a - b).abs() <= 1e-5 * b, "{kind} {view} {star}: {a:e} vs {b:e}");
         }
-        // With 32 pieces the grazing case is off by more than the 1e-4 asserted: the check
-        // above would see an unconverged brute force.
-        let (kind, bottom, thick, shape, tau, bg, view, star) = grazing;
-        let (_, a) = case(kind, bottom, thick, shape, tau, bg, view, star, 32);
+        // With 4 pieces the thin layer is 5 % off and with 16 still 3e-4, more than the 1e-4
+        // asserted: the check above would see an unconverged brute force.
+        let (kind, bottom, thick, shape, tau, bg, view, star) = thin;
         let (_, b) = case(kind, bottom, thick, shape, tau, bg, view, star, 2 * BRUTE_PIECES);
-        assert!((a - b).abs() > 1e-4 * b, "{a:e} vs {b:e}");
+        for coarse in [4, 16] {
+            let (_, a) = case(kind, bottom, thick, shape, tau, bg, view, star, coarse);
+            assert!((a - b).abs() > 1e-4 * b, "{coarse} pieces: {a:e} vs {b:e}");
+        }
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(64))]
+        #![proptest_config(ProptestConfig::with_cases(256))]
         /// The reference matches the brute force to 1e-4 for random thin layers (100 m to
         /// 5 km thick, anywhere up to 100 km), alone or over the Rayleigh background.
         #[test]
@@ -1031,18 +1052,15 @@ mod thin_layers {
         ) {
             let thickness = thick.min(top);
             let bottom = top - thickness;
-            // The brute force doubled while doubling still moves it by more than 1e-5 (up to
-            // 32 × BRUTE_PIECES): a layer grazed from below converges slower (an exponential
-            // layer 61–65 km up seen 3° above the horizon from the ground was 1.8e-3 off at 128
-            // pieces, 2.3e-4 at 256, 1.7e-5 at 512, 6e-9 at 2048; one 100 m thick 26.2 km up,
-            // seen 3° up with the star 3° down, 0.45 at 128, 5.3e-4 at 1024 — where the cap of
-            // 8 × stopped it — 9.7e-6 at 2048 and 4.5e-8 at 4096; the reference unchanged).
+            // The brute force doubled while doubling still moves it by more than 1e-6 (up to
+            // 32 × BRUTE_PIECES; graded, the slowest cases known stop at 128, see
+            // `brute_force_has_converged`).
             let (r, mut b) = case(kind, bottom, thickness, shape, tau, background, view, star, BRUTE_PIECES);
             let mut pieces = BRUTE_PIECES;
             loop {
                 pieces *= 2;
                 let (_, finer) = case(kind, bottom, thickness, shape, tau, background, view, star, pieces);
-                let converged = (finer - b).abs() <= 1e-5 * finer.abs();
+                let converged = (finer - b).abs() <= 1e-6 * finer.abs();
                 b = finer;
                 if converged || pieces >= 32 * BRUTE_PIECES {
                     break;
