@@ -202,15 +202,16 @@ pub struct Guided {
     /// Russian roulette from the third vertex keeps a path with probability at least
     /// `β L̃(x, ω)/Ĩ` (with a floor; at most 1): the guide's radiance ahead of it `L̃` times
     /// its throughput `β`, over the guide's estimate `Ĩ` of the light along the camera ray
-    /// (the air's, plus the ground's where the ray ends on it). A path whose throughput is low
+    /// (the camera ray's collision importance integrated along it, or where the guided
+    /// collisions are off one lookup where it enters the air; plus the ground's light where
+    /// the ray ends on it; the splitting's too). A path whose throughput is low
     /// but whose direction heads for bright light — a vertex in the shadowed air looking at
     /// the twilight arch — is kept instead of surviving rarely with a large weight; `false` is
     /// the throughput alone, as before.
     pub roulette: bool,
     /// Splitting by the guide (the other half of Vorba & Křivánek's ADRRS): at the start of a
     /// segment after the first vertex, where `s = β L̃(x, ω)/Ĩ ≥ 4` (`multiple::SPLIT_AT`; `Ĩ`
-    /// the camera ray's collision importance integrated along it, plus the ground's light, or
-    /// where the guided collisions are off the roulette's lookup), the path goes on as `⌊s/2⌋`
+    /// the roulette's estimate of the pixel), the path goes on as `⌊s/2⌋`
     /// branches, each with `1/n` of its throughput, as long as the camera path has made fewer
     /// than `split` extra branches (0: no splitting; `n` then capped by what is left). A path that carries a
     /// large weight into bright light — a long grazing segment from the shadowed air into the

@@ -133,7 +133,6 @@ pub fn multiple_scattering(
     };
     let albedo = world.ground.albedo();
     let mut i_pix: Option<f64> = None;
-    let mut i_split: Option<f64> = None;
     let mut out = Layers::default();
     // f/p_hero and p_k/p_hero of the path so far.
     let mut beta = SampledSpectrum::splat(1.0);
@@ -172,11 +171,11 @@ pub fn multiple_scattering(
                 _ => None,
             };
             // Splitting: where the throughput times the light ahead is at least SPLIT_AT times
-            // the pixel's (the splitting's own estimate of it), `n` branches of `1/n` of the
+            // the pixel's (the guide's estimate of it, below), `n` branches of `1/n` of the
             // throughput each (this one and `n − 1` waiting), within the camera path's budget.
             if depth >= 2
                 && splits_left > 0
-                && let (Some(l), Some(i)) = (light_ahead, i_split)
+                && let (Some(l), Some(i)) = (light_ahead, i_pix)
                 && i > 0.0
             {
                 let s = throughput_scale(beta, r) * l / i;
@@ -279,27 +278,28 @@ pub fn multiple_scattering(
                 }
                 _ => a_d,
             };
-            // The guide's estimate of the pixel, for its roulette and its splitting: the light
-            // along the camera ray, plus the ground's where the ray ends on it.
+            // The guide's estimate of the pixel, for its roulette and its splitting: the guide's
+            // in-scattering integrated along the camera ray where the collision importance has
+            // it (`∫ σ_t T J dt`), else one lookup where the ray enters the air (a camera in
+            // orbit sits above the table's nodes); plus the ground's light where the ray ends on
+            // it. The lookup averages a cell of directions, which for a ray grazing the limb from
+            // orbit is far from the ray's own light: there it made most paths split for no
+            // change in variance, and the roulette keep paths it need not (the cost ×1.2).
             if depth == 1
                 && let Some(t) = table
                 && (roulette || splits_left > 0)
             {
-                // Where the ray enters the air (a camera in orbit sits above the table's nodes).
-                let lookup = t.radiance(world, ray.at(iv.t0), ray.dir);
+                let along = match &importance {
+                    Some(imp) => imp.total(),
+                    None => t.radiance(world, ray.at(iv.t0), ray.dir),
+                };
                 let ground = if iv.hits_ground && albedo > 0.0 {
                     let tr = tau_full.map_or(1.0, |tau| (-tau.mean()).exp());
                     tr * albedo * t.ground_radiance(world, ray.at(iv.t1))
                 } else {
                     0.0
                 };
-                i_pix = Some(lookup + ground);
-                // For the splitting, the guide's in-scattering integrated along the ray where
-                // the collision importance has it: one lookup where the ray enters the air
-                // averages a cell of directions, which for a ray grazing the limb from orbit
-                // is far from the ray's own light (there it made most paths split, for no
-                // change in variance).
-                i_split = Some(importance.as_ref().map_or(lookup, |imp| imp.total()) + ground);
+                i_pix = Some(along + ground);
             }
             // Next-event estimation of a light along this segment, the light chosen (with several
             // lights and the guide) by the guide's light from along the segment.
