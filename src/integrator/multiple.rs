@@ -284,7 +284,8 @@ pub fn multiple_scattering(
             // orbit sits above the table's nodes); plus the ground's light where the ray ends on
             // it. The lookup averages a cell of directions, which for a ray grazing the limb from
             // orbit is far from the ray's own light: there it made most paths split for no
-            // change in variance, and the roulette keep paths it need not (the cost ×1.2).
+            // change in variance, and the roulette keeps paths it need not (the render's cost
+            // ×1.06–1.23 on that limb).
             if depth == 1
                 && let Some(t) = table
                 && (roulette || splits_left > 0)

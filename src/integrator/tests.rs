@@ -1031,13 +1031,20 @@ mod thin_layers {
             assert!((a - b).abs() <= 1e-5 * b, "{kind} {view} {star}: {a:e} vs {b:e}");
         }
         // With 4 pieces the thin layer is 5 % off and with 16 still 3e-4, more than the 1e-4
-        // asserted: the check above would see an unconverged brute force.
+        // asserted, and doubling 16 pieces moves it by far more than the property test's 1e-6:
+        // its doubling would not stop at an unconverged brute force.
         let (kind, bottom, thick, shape, tau, bg, view, star) = thin;
         let (_, b) = case(kind, bottom, thick, shape, tau, bg, view, star, 2 * BRUTE_PIECES);
         for coarse in [4, 16] {
             let (_, a) = case(kind, bottom, thick, shape, tau, bg, view, star, coarse);
             assert!((a - b).abs() > 1e-4 * b, "{coarse} pieces: {a:e} vs {b:e}");
         }
+        let (_, a16) = case(kind, bottom, thick, shape, tau, bg, view, star, 16);
+        let (_, a32) = case(kind, bottom, thick, shape, tau, bg, view, star, 32);
+        assert!(
+            (a16 - a32).abs() > 1e-5 * a32,
+            "16 against 32 pieces: {a16:e} vs {a32:e}"
+        );
     }
 
     proptest! {
@@ -1057,15 +1064,18 @@ mod thin_layers {
             // `brute_force_has_converged`).
             let (r, mut b) = case(kind, bottom, thickness, shape, tau, background, view, star, BRUTE_PIECES);
             let mut pieces = BRUTE_PIECES;
-            loop {
+            let converged = loop {
                 pieces *= 2;
                 let (_, finer) = case(kind, bottom, thickness, shape, tau, background, view, star, pieces);
                 let converged = (finer - b).abs() <= 1e-6 * finer.abs();
                 b = finer;
                 if converged || pieces >= 32 * BRUTE_PIECES {
-                    break;
+                    break converged;
                 }
-            }
+            };
+            // A brute force still moving at the cap is no reference (none has, with the
+            // graded pieces). Fully shadowed cases (about 8 %) are darkness checks: 0 against 0.
+            prop_assert!(converged, "the brute force did not converge by {pieces} pieces: {b:e}");
             eprintln!("thin layer {kind} {bottom:.0}+{thickness:.0} m, view {view}, star {star}: relative error {:.2e}", (r - b) / b);
             prop_assert!(
                 (r - b).abs() <= 1e-4 * b + 1e-15,
