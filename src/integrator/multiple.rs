@@ -162,12 +162,12 @@ pub fn multiple_scattering(
     let mut first_depth = 1;
     loop {
         for depth in first_depth..=max_depth {
-            // The guide's light ahead along this segment, for its roulette (from the third
-            // vertex; none on the last segment, where the path stops anyway) and its splitting
-            // (from the second), where it has an estimate of the pixel.
+            // The guide's light ahead along this segment and its estimate of the pixel, for its
+            // roulette (from the third vertex; none on the last segment, where the path stops
+            // anyway) and its splitting (from the second), where that estimate is positive.
             let wanted = (roulette && depth >= 3 && depth < max_depth) || (splits_left > 0 && depth >= 2);
             let light_ahead = match (table, i_pix) {
-                (Some(t), Some(i)) if i > 0.0 && wanted => Some(t.radiance(world, ray.origin, ray.dir)),
+                (Some(t), Some(i)) if i > 0.0 && wanted => Some((t.radiance(world, ray.origin, ray.dir), i)),
                 _ => None,
             };
             // Splitting: where the throughput times the light ahead is at least SPLIT_AT times
@@ -175,8 +175,7 @@ pub fn multiple_scattering(
             // throughput each (this one and `n − 1` waiting), within the camera path's budget.
             if depth >= 2
                 && splits_left > 0
-                && let (Some(l), Some(i)) = (light_ahead, i_pix)
-                && i > 0.0
+                && let Some((l, i)) = light_ahead
             {
                 let s = throughput_scale(beta, r) * l / i;
                 if s >= SPLIT_AT {
@@ -232,8 +231,8 @@ pub fn multiple_scattering(
                 // With the guide's roulette (where its estimate of the pixel is positive), at least
                 // the light it expects ahead along this segment relative to the pixel's, and the
                 // lower floor: a path heading for bright light survives by its own account.
-                let (ahead, floor) = match (light_ahead, i_pix) {
-                    (Some(l), Some(i)) if roulette => (thr * l / i, RR_FLOOR_ROULETTE),
+                let (ahead, floor) = match light_ahead {
+                    Some((l, i)) if roulette => (thr * l / i, RR_FLOOR_ROULETTE),
                     _ => (0.0, rr_floor),
                 };
                 thr.max(ahead).max(floor).min(1.0)
@@ -265,10 +264,18 @@ pub fn multiple_scattering(
             // segment and its estimate of the ground's radiance (both lane means, so the share is
             // the same whichever wavelength leads the path). In front of a sky-lit ground (dusk
             // views of the ground) collisions in the air would take most samples for little light.
-            let a_d = match (&importance, tau_full, table) {
-                (Some(imp), Some(tau), Some(t)) if iv.hits_ground && albedo > 0.0 => {
-                    let tr = (-tau.mean()).exp();
-                    let beyond = tr * albedo * t.ground_radiance(world, ray.at(iv.t1));
+            // (The collision importance comes with the table and the segment's columns.) The
+            // ground's light `T a L_g` also enters the guide's estimate of the pixel, below.
+            let pixel_wanted = depth == 1 && (roulette || splits_left > 0);
+            let beyond = match table {
+                Some(t) if iv.hits_ground && albedo > 0.0 && (importance.is_some() || pixel_wanted) => {
+                    let tr = tau_full.map_or(1.0, |tau| (-tau.mean()).exp());
+                    tr * albedo * t.ground_radiance(world, ray.at(iv.t1))
+                }
+                _ => 0.0,
+            };
+            let a_d = match &importance {
+                Some(imp) if iv.hits_ground && albedo > 0.0 => {
                     let inside = imp.total();
                     if inside + beyond > 0.0 {
                         a_d * inside / (inside + beyond)
@@ -286,21 +293,12 @@ pub fn multiple_scattering(
             // orbit is far from the ray's own light: there it made most paths split for no
             // change in variance, and the roulette keeps paths it need not (the render's cost
             // ×1.06–1.23 on that limb).
-            if depth == 1
-                && let Some(t) = table
-                && (roulette || splits_left > 0)
-            {
+            if pixel_wanted && let Some(t) = table {
                 let along = match &importance {
                     Some(imp) => imp.total(),
                     None => t.radiance(world, ray.at(iv.t0), ray.dir),
                 };
-                let ground = if iv.hits_ground && albedo > 0.0 {
-                    let tr = tau_full.map_or(1.0, |tau| (-tau.mean()).exp());
-                    tr * albedo * t.ground_radiance(world, ray.at(iv.t1))
-                } else {
-                    0.0
-                };
-                i_pix = Some(along + ground);
+                i_pix = Some(along + beyond);
             }
             // Next-event estimation of a light along this segment, the light chosen (with several
             // lights and the guide) by the guide's light from along the segment.

@@ -1034,13 +1034,11 @@ mod thin_layers {
         // asserted, and doubling 16 pieces moves it by far more than the property test's 1e-6:
         // its doubling would not stop at an unconverged brute force.
         let (kind, bottom, thick, shape, tau, bg, view, star) = thin;
-        let (_, b) = case(kind, bottom, thick, shape, tau, bg, view, star, 2 * BRUTE_PIECES);
-        for coarse in [4, 16] {
-            let (_, a) = case(kind, bottom, thick, shape, tau, bg, view, star, coarse);
+        let [a4, a16, a32, b] =
+            [4, 16, 32, 2 * BRUTE_PIECES].map(|m| case(kind, bottom, thick, shape, tau, bg, view, star, m).1);
+        for (coarse, a) in [(4, a4), (16, a16)] {
             assert!((a - b).abs() > 1e-4 * b, "{coarse} pieces: {a:e} vs {b:e}");
         }
-        let (_, a16) = case(kind, bottom, thick, shape, tau, bg, view, star, 16);
-        let (_, a32) = case(kind, bottom, thick, shape, tau, bg, view, star, 32);
         assert!(
             (a16 - a32).abs() > 1e-5 * a32,
             "16 against 32 pieces: {a16:e} vs {a32:e}"
