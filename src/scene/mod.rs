@@ -330,8 +330,10 @@ impl Scene {
         })
     }
 
-    /// This scene rebuilt after `edit` changes its parsed file (validated again).
-    fn rebuilt(&self, edit: impl FnOnce(&mut SceneFile)) -> Result<Scene, SceneError> {
+    /// This scene with its description changed by `edit` (typed: `scene.edit(|d|
+    /// d.star.elevation_deg = Some(-12.0))`), validated again and rebuilt; the radiance guide is
+    /// reused when it was built alike.
+    pub fn edit(&self, edit: impl FnOnce(&mut SceneFile)) -> Result<Scene, SceneError> {
         let mut file = self.file.clone();
         edit(&mut file);
         Scene::build_reusing(&self.source, file, self.guide_table())
@@ -347,13 +349,13 @@ impl Scene {
 
     /// The same scene with another distance sampler.
     pub fn with_sampler(&self, sampler: DistanceSamplerKind) -> Scene {
-        self.rebuilt(|f| f.render.sampler = sampler)
+        self.edit(|f| f.render.sampler = sampler)
             .expect("a valid scene stays valid with another sampler")
     }
 
     /// The same scene with another seed and sample count (`spp` ≥ 1).
     pub fn with_seed_and_spp(&self, seed: u64, spp: u32) -> Scene {
-        self.rebuilt(|f| {
+        self.edit(|f| {
             f.render.seed = seed;
             f.render.spp = spp.max(1);
         })
