@@ -171,10 +171,9 @@ mod tests {
     /// The table against the exact columns of the full model (layered air, the ozone tent,
     /// aerosols) at 440 and 680 nm, from random points up to 100 km towards random directions
     /// above the datum's horizon, wherever the star would still be seen (`τ` < 15): the error
-    /// relative to `max(τ, 1)` is below 2 % at 99 % of the points and below 10 % at all
-    /// (measured 1.4 % and 7.2 %: the worst are rays that graze a layer's edge — the
-    /// troposphere's column grows as the square root of the depth its tangent point lies
-    /// below 11 km). An index off by one node, the altitude or cosine spacing mapped wrongly,
+    /// relative to `max(τ, 1)` is below 2 % at 99 % of the points and below 10 % at all (the
+    /// worst are rays that graze a layer's edge — the troposphere's column grows as the square
+    /// root of the depth its tangent point lies below 11 km). An index off by one node, the altitude or cosine spacing mapped wrongly,
     /// or a constituent's stride mixed up is off by far more.
     #[test]
     fn column_table_matches_the_exact_columns() {

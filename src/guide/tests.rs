@@ -1,19 +1,27 @@
+use super::grid::local_frame;
 use super::*;
-use crate::integrator::reference::{DiskRule, reference_single_spectrum};
+use crate::math::Ray;
 use crate::sampling::Stream;
 use crate::sampling::testing::{Chi2, sidak_alpha};
 use crate::scene::Scene;
+use crate::scene::{LightSection, SceneFile};
 use std::path::Path;
 
-fn fig8(star_el: f64) -> Scene {
-    Scene::load(
-        Some(Path::new("scenes/fig8.toml")),
-        &[format!("star.elevation_deg={star_el}")],
-    )
-    .unwrap()
+/// fig8's scene with the star `star_el`° up.
+pub(super) fn fig8(star_el: f64) -> Scene {
+    fig8_with(|d| d.star.elevation_deg = Some(star_el))
 }
 
-const SMALL: GuideResolution = GuideResolution {
+/// fig8's scene with `edit` applied.
+fn fig8_with(edit: impl FnOnce(&mut SceneFile)) -> Scene {
+    Scene::load(Some(Path::new("scenes/fig8.toml")), &[])
+        .unwrap()
+        .edit(edit)
+        .unwrap()
+}
+
+/// A small grid for the tests.
+pub(super) const SMALL: GuideResolution = GuideResolution {
     altitudes: 10,
     star_angles: 24,
     cosines: 16,
@@ -21,26 +29,13 @@ const SMALL: GuideResolution = GuideResolution {
 };
 
 /// Four lanes at 550 nm and their coefficients.
-fn lanes_550(world: &World) -> Lanes {
+pub(super) fn lanes_550(world: &World) -> Lanes {
     Lanes::at(world, [550.0; 4])
-}
-
-/// The ray of one of [`LINES_AT_MINUS_6`]: from `h` metres up, `dist` metres towards the
-/// star's azimuth, at elevation `el` and azimuth `az` (degrees, from the star's) in the local
-/// frame there.
-fn line_ray(world: &World, &(h, dist, el, az): &(f64, f64, f64, f64)) -> Ray {
-    let x = point(world, h, dist / 6.371e6);
-    let frame = local_frame(x.normalize(), world.lights()[0].direction());
-    let (e, a) = (f64::to_radians(el), f64::to_radians(az));
-    Ray::new(
-        x,
-        frame.to_world(DVec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin())),
-    )
 }
 
 /// A point `h` metres above the ground, `ang` radians from the camera towards the star's
 /// azimuth (the camera sits at the north pole, the star in the x-z plane).
-fn point(world: &World, h: f64, ang: f64) -> DVec3 {
+pub(super) fn point(world: &World, h: f64, ang: f64) -> DVec3 {
     let s = world.lights()[0].direction();
     let east = DVec3::new(s.x, s.y, 0.0).normalize();
     (DVec3::Z * ang.cos() + east * ang.sin()) * (world.ground.surface_radius() + h)
@@ -155,61 +150,6 @@ fn guide_radiance_is_the_tables() {
     assert!(lit > 20, "only {lit} lit cells");
 }
 
-/// Lines of sight at −6°: (altitude, distance towards the star's azimuth, elevation, azimuth);
-/// the last starts lit 300 km towards the star, crosses the shadow's edge and ends on the ground.
-const LINES_AT_MINUS_6: &[(f64, f64, f64, f64)] = &[
-    (1.0, 0.0, 90.0, 0.0),
-    (1.0, 0.0, 5.0, 0.0),
-    (1.0, 0.0, 2.0, 30.0),
-    (1.0, 0.0, 20.0, 180.0),
-    (10_000.0, 0.0, 0.0, 0.0),
-    (30_000.0, 0.0, -3.0, 20.0),
-    (30_000.0, 300e3, -20.0, 0.0),
-];
-
-/// The build's single scattering (steps halved where a lane's light or the density changes by
-/// more than e, point star, `T★` from the column table) against the deterministic
-/// single-scattering reference on lines of sight at −6°, lit and partly shadowed, one of them
-/// ending on the ground: within 10 % with four lanes at 550 nm (measured −7.5 % … +6.2 %) and
-/// at 440/520/600/680 nm (−1.2 % … +1.7 %; halving on the first lane's light alone left
-/// +9.4 %). Without the halving, 24 plain steps were off by up to +61 % on the line 5° up, where
-/// the transmittance towards the star climbs twenty-fold inside one step near the terminator.
-/// A guide only shapes the sampling, so its error costs variance, not bias; a wrong formula
-/// (phase, transmittance, shadow, a lane mixed up with another) would be off by far more.
-#[test]
-fn guide_quadrature_matches_the_reference() {
-    let scene = fig8(-6.0);
-    let world = &scene.world;
-    let light = world.lights()[0];
-    let s = light.direction();
-    // One wavelength in all four lanes, and four different ones (a lane mixed up with the
-    // hero would be off by the spectrum's slope).
-    let spread = [440.0, 520.0, 600.0, 680.0];
-    let spread_lanes = Lanes::at(world, spread);
-    let mut checked = 0;
-    for (ps, lambdas) in [(lanes_550(world), vec![550.0; 4]), (spread_lanes, spread.to_vec())] {
-        for line in LINES_AT_MINUS_6 {
-            let &(h, dist, el, az) = line;
-            let ray = line_ray(world, line);
-            let got = single_scattered(world, &ps, &ray, s);
-            let want: f64 = reference_single_spectrum(world, &light, &ray, &lambdas, DiskRule::Point)
-                .iter()
-                .sum();
-            assert!(want > 0.0, "line ({h} m, {dist} m, {el}°, {az}°) is dark");
-            println!(
-                "line ({h} m, {dist} m, {el}°, {az}°) at {lambdas:?} nm: guide {got:e}, reference {want:e}, {:+.2} %",
-                100.0 * (got / want - 1.0)
-            );
-            assert!(
-                (got - want).abs() <= 0.1 * want,
-                "line ({h} m, {dist} m, {el}°, {az}°) at {lambdas:?} nm: guide {got:e}, reference {want:e}"
-            );
-            checked += 1;
-        }
-    }
-    assert_eq!(checked, 14);
-}
-
 /// The table follows the light: at −12° from 3 km, the direction the guide draws most
 /// often points towards the star's azimuth, just above the horizon, and a corrupted table
 /// (flipped in `μ`) no longer does.
@@ -234,180 +174,19 @@ fn guide_points_at_the_lit_shell() {
     assert!(f.z < 0.0, "flipped guide's mean direction {f:?}");
 }
 
-/// The segment-importance sampler (piecewise linear in distance over quadratically spaced
-/// edges) against its own density on three segments at −12°: the zenith from the ground (the
-/// camera ray of a twilight sky), a horizontal ray at 10 km towards the star (through the lit
-/// shell) and a ray from 30 km 45° down away from it (onto the ground). The density integrates to
-/// one, and the same samples reject the uniform density in distance.
-#[test]
-fn segment_importance_passes_chi_square() {
-    let scene = fig8(-12.0);
-    let world = &scene.world;
-    let guide = RadianceGuide::build(world, [550.0; 4], SMALL);
-    let k = world.atmosphere.coefficients(&SampledWavelengths::monochromatic(550.0));
-    let s = world.lights()[0].direction();
-    let rays = [(1.0, 90.0, 0.0), (10_000.0, 0.0, 0.0), (30_000.0, -45.0, 180.0)];
-    let alpha = sidak_alpha(0.01, rays.len());
-    for (n, &(h, el, az)) in rays.iter().enumerate() {
-        let x = point(world, h, 0.0);
-        let frame = local_frame(x.normalize(), s);
-        let (e, a) = (f64::to_radians(el), f64::to_radians(az));
-        let ray = Ray::new(
-            x,
-            frame.to_world(DVec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin())),
-        );
-        let iv = world.interval(&ray).unwrap();
-        let imp = guide.segment_importance(world, &k, &ray, iv);
-        assert!(imp.total() > 0.0, "ray {n}: nothing to guide by");
-        let total = crate::math::quadrature::integrate(|t| imp.pdf(t), iv.t0, iv.t1, 1e-10, 0.0);
-        assert!((total - 1.0).abs() < 1e-6, "ray {n}: ∫pdf = {total}");
-        let mut st = Stream::new(9, n as u64, 2);
-        let samples: Vec<[f64; 2]> = (0..100_000)
-            .map(|_| {
-                let t = imp.sample(st.uniform()).unwrap();
-                assert!(t >= iv.t0 && t <= iv.t1 && imp.pdf(t) > 0.0, "ray {n}: t = {t}");
-                [t, 0.5]
-            })
-            .collect();
-        let chi2 = Chi2::line([iv.t0, iv.t1], 41);
-        chi2.assert_fits(
-            &samples,
-            |t, _| imp.pdf(t),
-            alpha,
-            &format!("segment importance, ray {n}"),
-        );
-        assert!(chi2.p_value(&samples, |_, _| 1.0 / (iv.t1 - iv.t0)) < 1e-6, "ray {n}");
-    }
-}
-
-/// The higher orders' transport integrates a table along each cell's ray with the optical
-/// depth estimated from the densities at the steps' ends: with a scattering density of 1
-/// everywhere, `∫ T J dτ` must be the ray's opacity `1 − e^{−τ}` from the exact columns — on
-/// every cell of nodes at the ground, 5 km, 30 km and 90 km, at the terminator and in deep
-/// shadow; within 10 % (1e-3 absolute where the ray is nearly transparent; measured 7.2 %, on
-/// upward rays through the aerosol layer's edge, where the density is not exponential in
-/// distance). A transport with the transmittance at the wrong end of a step, or the step
-/// lengths summed wrongly, is off by far more on the dense near-horizontal rays.
-#[test]
-fn transport_integrates_the_opacity() {
-    let scene = fig8(-12.0);
-    let world = &scene.world;
-    let ps = lanes_550(world);
-    let guide = RadianceGuide::build_orders(world, [550.0; 4], SMALL, 1);
-    let axis = world.lights()[0].direction();
-    let cells = SMALL.cosines * SMALL.azimuths;
-    let ones = vec![1.0; SMALL.altitudes * SMALL.star_angles * cells];
-    const TOLERANCE: f64 = 0.1;
-    let mut worst: f64 = 0.0;
-    for i in [0, 3, 6, 8] {
-        for j in [12, 18] {
-            let got = guide.node_transport(world, &ps, axis, i, j, &ones);
-            let (x, frame) = guide.node_frame(axis, i, j);
-            for (c, &g) in got.iter().enumerate() {
-                let dir = frame.to_world(guide.cell_direction(c, 1.0)).normalize();
-                let ray = Ray::new(x, dir);
-                let iv = world.interval(&ray).unwrap();
-                let want = -(-world.atmosphere.optical_depth(&ray, iv.t0, iv.t1, &ps.k)[0]).exp_m1();
-                let err = (g - want).abs();
-                assert!(
-                    err <= (TOLERANCE * want).max(1e-3),
-                    "node ({i}, {j}), cell {c}: transport {g}, opacity {want}"
-                );
-                worst = worst.max(err / want.max(1e-3));
-            }
-        }
-    }
-    println!(
-        "largest relative error of the transport's opacity: {:.2} %",
-        100.0 * worst
-    );
-}
-
-/// `exponential_step` against a fine midpoint rule of `∫₀^Δ g(s) e^{−s} ds`, `g` exponential
-/// between the ends (linear where one is 0), from thin to thick steps and from flat to steep
-/// ones; and finite where the ends are 300 orders of magnitude apart (a subnormal `T★` at one
-/// end), where the logarithm of their ratio overflows.
-#[test]
-fn exponential_step_matches_quadrature() {
-    let quad = |delta: f64, g0: f64, g1: f64| {
-        let n = 200_000;
-        let h = delta / n as f64;
-        (0..n)
-            .map(|i| {
-                let s = (i as f64 + 0.5) * h;
-                let g = if g0 > 0.0 && g1 > 0.0 {
-                    g0 * (g1 / g0).powf(s / delta)
-                } else {
-                    g0 + (g1 - g0) * s / delta
-                };
-                g * (-s).exp() * h
-            })
-            .sum::<f64>()
-    };
-    for &delta in &[1e-7, 1e-3, 0.3, 2.0, 20.0] {
-        for &(g0, g1) in &[(1.0, 1.0), (1.0, 3.0), (3.0, 1.0), (1e-6, 1.0), (0.0, 1.0), (1.0, 0.0)] {
-            let got = exponential_step(delta, g0, g1);
-            let want = quad(delta, g0, g1);
-            assert!(
-                (got - want).abs() <= 1e-6 * want,
-                "Δ = {delta}, g = ({g0}, {g1}): {got:e} against {want:e}"
-            );
-        }
-    }
-    // With g0 = 1e-310 the exponent x = Δ − ln(g1/g0) is about −710 and the step is
-    // Δ (g0 − g1 e^{−Δ})/x ≈ g1 e^{−Δ} Δ/|x| (a midpoint rule cannot follow 309 decades).
-    let v = exponential_step(1.0, 1e-310, 0.1);
-    let want = 0.1 * (-1.0f64).exp() / ((0.1f64).ln() - 1e-310f64.ln() - 1.0);
-    assert!(
-        v.is_finite() && (v - want).abs() <= 1e-9 * want,
-        "{v:e} against {want:e}"
-    );
-    assert_eq!(exponential_step(0.0, 1.0, 2.0), 0.0);
-    assert_eq!(exponential_step(1.0, 0.0, 0.0), 0.0);
-}
-
-/// The same stepping with 16 times the steps before the halving converges on the reference:
-/// within 1 % on every line at 440/520/600/680 nm. The default's up to 7.5 % is the coarse
-/// grid's, not a fault of the scheme; a biased step integral, a lane's optical depth taken at
-/// the wrong end of a step or a lane mixed up with another would not converge.
-#[test]
-fn guide_single_scattering_converges() {
-    let scene = fig8(-6.0);
-    let world = &scene.world;
-    let light = world.lights()[0];
-    let s = light.direction();
-    let lambdas = [440.0, 520.0, 600.0, 680.0];
-    let ps = Lanes::at(world, lambdas);
-    for line in LINES_AT_MINUS_6 {
-        let &(h, dist, el, az) = line;
-        let ray = line_ray(world, line);
-        let got = single_scattered_in(world, &ps, &ray, s, 16 * SINGLE_STEPS);
-        let want: f64 = reference_single_spectrum(world, &light, &ray, &lambdas, DiskRule::Point)
-            .iter()
-            .sum();
-        println!(
-            "line ({h} m, {dist} m, {el}°, {az}°): {:+.3} %",
-            100.0 * (got / want - 1.0)
-        );
-        assert!(
-            want > 0.0 && (got - want).abs() <= 0.01 * want,
-            "line ({h} m, {dist} m, {el}°, {az}°): {got:e} against {want:e}"
-        );
-    }
-}
-
 /// fig8's scene text with the star `star`° up and a second, faint star (`[[light]]`, 10⁻⁶ of
 /// the Sun, about the full Moon's irradiance) 2° up on the other side: deep twilight under a
 /// rising Moon.
 fn two_lights(star: f64) -> Scene {
-    Scene::load(
-        Some(Path::new("scenes/fig8.toml")),
-        &[
-            format!("star.elevation_deg={star}"),
-            "light=[{elevation_deg=2.0,azimuth_deg=180.0,irradiance_scale=1e-6}]".to_string(),
-        ],
-    )
-    .unwrap()
+    fig8_with(|d| {
+        d.star.elevation_deg = Some(star);
+        d.light = vec![LightSection {
+            elevation_deg: Some(2.0),
+            azimuth_deg: Some(180.0),
+            irradiance_scale: Some(1e-6),
+            ..LightSection::default()
+        }];
+    })
 }
 
 /// With two lights the guide weighs each light's table (per unit irradiance) by the light's
@@ -422,13 +201,13 @@ fn two_lights(star: f64) -> Scene {
 fn two_lights_are_weighed_by_their_irradiance() {
     let two = two_lights(-10.0);
     let world = &two.world;
-    let alone = [fig8(-10.0), {
-        Scene::load(
-            Some(Path::new("scenes/fig8.toml")),
-            &["star.elevation_deg=2".to_string(), "star.azimuth_deg=180".to_string()],
-        )
-        .unwrap()
-    }];
+    let alone = [
+        fig8(-10.0),
+        fig8_with(|d| {
+            d.star.elevation_deg = Some(2.0);
+            d.star.azimuth_deg = Some(180.0);
+        }),
+    ];
     let both = RadianceGuide::build_orders(world, [550.0; 4], SMALL, 1);
     let guides = alone
         .each_ref()
