@@ -4,9 +4,9 @@
 //! layer. Its error moves samples, never the estimate: the density it shapes is the one the
 //! weights divide by.
 //!
-//! The grid: altitude `h` spaced as `ln(1 + h/H₀)` from the datum to the top (dense near the
-//! ground, where the aerosols' and the air's scale heights are short), and the zenith cosine
-//! `μ` above the datum's horizon `μ_h(r) = −√(1 − (R/r)²)` as `v = √((μ − μ_h)/(1 − μ_h))`
+//! The grid: altitude `h` spaced as `ln(1 + h/H₀)` from the datum to the top
+//! ([`AltitudeGrid`]: dense near the ground, where the aerosols' and the air's scale heights
+//! are short), and the zenith cosine `μ` above the datum's horizon `μ_h(r) = −√(1 − (R/r)²)` as `v = √((μ − μ_h)/(1 − μ_h))`
 //! (the column climbs steeply towards the horizon). Each node holds `ln C_c`, so the
 //! exponential profiles interpolate almost linearly.
 
@@ -18,17 +18,49 @@ use std::sync::{Arc, OnceLock};
 const ALTITUDES: usize = 128;
 /// Zenith-cosine nodes of the table.
 const COSINES: usize = 192;
-/// The altitude scale `H₀` (m) of the altitude spacing.
-const ALTITUDE_SCALE: f64 = 2000.0;
 /// The smallest column stored (m): a zero column (ozone above its layer) becomes this, whose
 /// logarithm interpolates.
 const TINY: f64 = 1e-30;
+
+/// Altitudes spaced uniformly in `ln(1 + h/H₀)` between a bottom and a top: dense near the
+/// bottom, where the aerosols' and the air's scale heights are short. The column table's and
+/// the radiance guide's altitude nodes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AltitudeGrid {
+    /// `ln(1 + (top − bottom)/H₀)`.
+    log_span: f64,
+}
+
+impl AltitudeGrid {
+    /// The altitude scale `H₀` (m) of the spacing.
+    pub const SCALE_M: f64 = 2000.0;
+
+    /// The grid over `depth_m` (m, > 0) from the bottom to the top.
+    pub fn new(depth_m: f64) -> AltitudeGrid {
+        AltitudeGrid {
+            log_span: (depth_m / Self::SCALE_M).ln_1p(),
+        }
+    }
+
+    /// The altitude (m above the bottom) at grid coordinate `u` (0 at the bottom, 1 at the top).
+    #[inline]
+    pub fn altitude(&self, u: f64) -> f64 {
+        Self::SCALE_M * (u * self.log_span).exp_m1()
+    }
+
+    /// The grid coordinate of altitude `h_m` (m above the bottom, ≥ 0): the inverse of
+    /// [`AltitudeGrid::altitude`].
+    #[inline]
+    pub fn coordinate(&self, h_m: f64) -> f64 {
+        (h_m / Self::SCALE_M).ln_1p() / self.log_span
+    }
+}
 
 /// The columns to space on the table's grid.
 pub struct ColumnTable {
     planet_radius: f64,
     top_radius: f64,
-    log_span: f64,
+    heights: AltitudeGrid,
     constituents: usize,
     /// `ln C_c` at node `(i, j)` for constituent `c`: index `(i · COSINES + j) · n + c`.
     ln_col: Vec<f32>,
@@ -38,11 +70,10 @@ impl ColumnTable {
     /// Tabulates `atm`'s columns to space (exact Chapman columns at the nodes).
     pub fn build(atm: &Atmosphere) -> ColumnTable {
         let n = atm.constituents.len();
-        let log_span = ((atm.top_radius - atm.planet_radius) / ALTITUDE_SCALE).ln_1p();
         let mut t = ColumnTable {
             planet_radius: atm.planet_radius,
             top_radius: atm.top_radius,
-            log_span,
+            heights: AltitudeGrid::new(atm.top_radius - atm.planet_radius),
             constituents: n,
             ln_col: Vec::with_capacity(ALTITUDES * COSINES * n),
         };
@@ -63,7 +94,7 @@ impl ColumnTable {
     /// The radius of altitude node `i`.
     fn node_radius(&self, i: usize) -> f64 {
         let u = i as f64 / (ALTITUDES - 1) as f64;
-        let r = self.planet_radius + ALTITUDE_SCALE * (u * self.log_span).exp_m1();
+        let r = self.planet_radius + self.heights.altitude(u);
         r.min(self.top_radius)
     }
 
@@ -83,7 +114,7 @@ impl ColumnTable {
         if !(mu >= mu_h) {
             return None;
         }
-        let u = ((r - self.planet_radius) / ALTITUDE_SCALE).ln_1p() / self.log_span;
+        let u = self.heights.coordinate(r - self.planet_radius);
         let v = ((mu - mu_h) / (1.0 - mu_h)).clamp(0.0, 1.0).sqrt();
         let (i, fi) = cell(u, ALTITUDES);
         let (j, fj) = cell(v, COSINES);

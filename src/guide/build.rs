@@ -3,10 +3,11 @@
 //! cell's ray), and the per-light distributions made from the sum.
 
 use super::cells::CellDistribution;
-use super::grid::{ALTITUDE_SCALE, GuideResolution};
+use super::grid::GuideResolution;
 use super::transport::{Lanes, approx_tau, single_scattered};
 use super::{LightGuide, RadianceGuide};
 use crate::atmosphere::MAX_CONSTITUENTS;
+use crate::atmosphere::column_table::AltitudeGrid;
 use crate::math::{DVec3, Ray};
 use crate::world::World;
 use rayon::prelude::*;
@@ -38,7 +39,6 @@ impl RadianceGuide {
         let atm = &world.atmosphere;
         let ground_radius = world.ground.surface_radius();
         let top_radius = atm.top_radius;
-        let log_span = ((top_radius - ground_radius) / ALTITUDE_SCALE).ln_1p();
         let mu_edges: Vec<f64> = (0..=res.cosines)
             .map(|j| {
                 let v = 2.0 * j as f64 / res.cosines as f64 - 1.0;
@@ -50,7 +50,7 @@ impl RadianceGuide {
             res,
             ground_radius,
             top_radius,
-            log_span,
+            heights: AltitudeGrid::new(top_radius - ground_radius),
             lights: Vec::new(),
             mu_edges,
             wavelengths_nm,

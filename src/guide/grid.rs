@@ -32,9 +32,6 @@ impl Default for GuideResolution {
     }
 }
 
-/// Altitude scale of the node spacing (m): nodes are uniform in `ln(1 + h/H₀)`.
-pub(super) const ALTITUDE_SCALE: f64 = 2000.0;
-
 impl RadianceGuide {
     /// Solid angle of a cell in row `j` (`Δμ · Δφ`, both mirror halves).
     #[inline]
@@ -46,7 +43,7 @@ impl RadianceGuide {
     #[inline]
     pub(super) fn node_altitude(&self, i: usize) -> f64 {
         let u = i as f64 / (self.res.altitudes - 1) as f64;
-        ALTITUDE_SCALE * (u * self.log_span).exp_m1()
+        self.heights.altitude(u)
     }
 
     /// Position and local frame of node `(i, j)` for a light along `axis`: `z` up, `x`
@@ -123,8 +120,8 @@ impl RadianceGuide {
         let r = x.length();
         let up = x / r;
         let h = (r - self.ground_radius).max(0.0);
-        let fi = ((h / ALTITUDE_SCALE).ln_1p() / self.log_span * (self.res.altitudes - 1) as f64)
-            .clamp(0.0, (self.res.altitudes - 1) as f64);
+        let fi =
+            (self.heights.coordinate(h) * (self.res.altitudes - 1) as f64).clamp(0.0, (self.res.altitudes - 1) as f64);
         let i0 = (fi as usize).min(self.res.altitudes - 2);
         let (j0, wj) = self.star_angle_cell(up, axis);
         let wi = fi - i0 as f64;

@@ -49,9 +49,9 @@ impl LazyGuide {
 impl PartialEq for LazyGuide {
     /// Equal when they would be built alike (for the same world).
     fn eq(&self, other: &Self) -> bool {
-        self.resolution == other.resolution
-            && self.wavelengths_nm == other.wavelengths_nm
-            && self.orders == other.orders
-            && self.world_key == other.world_key
+        fn key(g: &LazyGuide) -> (GuideResolution, [f64; 4], usize, &str) {
+            (g.resolution, g.wavelengths_nm, g.orders, &g.world_key)
+        }
+        key(self) == key(other)
     }
 }

@@ -53,6 +53,7 @@ pub use lazy::LazyGuide;
 pub use testing::Corruption;
 pub use transport::{Lanes, single_scattered};
 
+use crate::atmosphere::column_table::AltitudeGrid;
 use crate::light::MAX_LIGHTS;
 use crate::math::DVec3;
 use crate::world::{LightSelection, World};
@@ -97,7 +98,8 @@ pub struct RadianceGuide {
     res: GuideResolution,
     ground_radius: f64,
     top_radius: f64,
-    log_span: f64,
+    /// The altitude nodes' spacing, from the ground's surface to the top.
+    heights: AltitudeGrid,
     lights: Vec<LightGuide>,
     /// Zenith-cosine cell edges (`cosines + 1`).
     mu_edges: Vec<f64>,
