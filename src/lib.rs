@@ -42,6 +42,7 @@ pub mod phase;
 pub mod photometry;
 pub mod probe;
 pub mod render;
+pub mod report;
 pub mod sampling;
 pub mod scene;
 pub mod spectral;

@@ -255,4 +255,22 @@ mod tests {
         );
         assert!(table.columns_to_space(atm.planet_radius - 1.0, 1.0).is_none());
     }
+
+    /// The altitude grid runs from the bottom (coordinate 0) to the top (coordinate 1), its
+    /// coordinate inverts its altitude, and it is log-spaced: the middle coordinate sits at
+    /// `H₀ (√(1 + D/H₀) − 1)`, far below half the depth `D`.
+    #[test]
+    fn altitude_grid_spans_the_depth_and_inverts() {
+        let depth = 100_000.0;
+        let grid = AltitudeGrid::new(depth);
+        assert_eq!(grid.altitude(0.0), 0.0);
+        assert!((grid.altitude(1.0) - depth).abs() < 1e-9 * depth);
+        let h0 = AltitudeGrid::SCALE_M;
+        let mid = h0 * ((1.0 + depth / h0).sqrt() - 1.0);
+        assert!((grid.altitude(0.5) - mid).abs() < 1e-9 * mid, "{}", grid.altitude(0.5));
+        for k in 0..=20 {
+            let u = k as f64 / 20.0;
+            assert!((grid.coordinate(grid.altitude(u)) - u).abs() < 1e-12, "u = {u}");
+        }
+    }
 }

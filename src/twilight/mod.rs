@@ -339,7 +339,7 @@ pub fn write_outputs(dir: &Path, steps: &[Step], summary: &serde_json::Value) ->
     let svg = plot::sweep_svg(steps);
     put("twilight.svg", svg.as_bytes(), &mut written)?;
     let png_path = dir.join("twilight.png");
-    crate::study::plot::svg_to_png(&svg, &png_path)?;
+    crate::report::plot::svg_to_png(&svg, &png_path)?;
     written.push(png_path);
     let frames = frame_images(steps);
     if !frames.is_empty() {
@@ -374,7 +374,7 @@ pub fn write_outputs(dir: &Path, steps: &[Step], summary: &serde_json::Value) ->
             .collect();
         let sheet = plot::contact_sheet_svg(&frames, &labels)?;
         let p = dir.join("contact.png");
-        crate::study::plot::svg_to_png(&sheet, &p)?;
+        crate::report::plot::svg_to_png(&sheet, &p)?;
         written.push(p);
         put("animation.png", &encode_apng(&frames, 400)?, &mut written)?;
     }

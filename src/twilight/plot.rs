@@ -3,7 +3,8 @@
 //! nautical and astronomical boundaries; and a contact sheet of the frames.
 
 use super::Step;
-use crate::study::plot::escape;
+use crate::photometry::estimate::Measure;
+use crate::report::plot::{Axis, COLOURS, Chart, Curve, Layout, Marker, escape, svg};
 use std::fmt::Write;
 
 /// Published clear-sky horizontal illuminance (lux) at a star elevation: the AMS Glossary of
@@ -23,207 +24,82 @@ pub const PUBLISHED_ZENITH: [(f64, f64); 5] = [
     (-12.0, 1.29e-3),
 ];
 
-struct Panel<'a> {
-    title: &'a str,
-    y_label: &'a str,
-    /// (x, mean, stderr) of the sweep.
-    points: Vec<(f64, f64, f64)>,
-    published: &'a [(f64, f64)],
-    published_label: &'a str,
-}
-
 /// Two panels side by side; x linear in elevation (decreasing to the right), y log.
 pub fn sweep_svg(steps: &[Step]) -> String {
-    let panels = [
-        Panel {
-            title: "Horizontal illuminance at the camera",
-            y_label: "illuminance (lux)",
-            points: steps
-                .iter()
-                .map(|s| {
-                    let m = s.illuminance.total();
-                    (s.elevation_deg, m.mean, m.stderr)
-                })
-                .collect(),
-            published: &PUBLISHED_ILLUMINANCE,
-            published_label: "AMS Glossary, clear sky",
-        },
-        Panel {
-            title: "Zenith luminance",
-            y_label: "luminance (cd/m²)",
-            points: steps
-                .iter()
-                .map(|s| {
-                    let m = s.zenith.luminance();
-                    (s.elevation_deg, m.mean, m.stderr)
-                })
-                .collect(),
-            published: &PUBLISHED_ZENITH,
-            published_label: "Koomen et al. 1952, sea level",
-        },
-    ];
-    let (pw, ph) = (520.0, 400.0);
-    let (ml, mr, mt, mb) = (72.0, 20.0, 36.0, 52.0);
-    let width = pw * panels.len() as f64;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{ph}" viewBox="0 0 {width} {ph}" font-family="DejaVu Sans, sans-serif" font-size="12"><rect width="100%" height="100%" fill="white"/>"#
-    );
-    let xs: Vec<f64> = steps.iter().map(|s| s.elevation_deg).collect();
-    let (mut x_hi, mut x_lo) = (
-        xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
-        xs.iter().cloned().fold(f64::INFINITY, f64::min),
-    );
-    if !(x_hi > x_lo) {
-        x_hi += 1.0;
-        x_lo -= 1.0;
-    }
-    for (k, p) in panels.iter().enumerate() {
-        let ox = k as f64 * pw;
-        let ys = p
-            .points
+    // (elevation, mean, stderr) of one measure per step.
+    let measured = |of: fn(&Step) -> Measure| -> Vec<(f64, f64, f64)> {
+        steps
             .iter()
-            .map(|q| q.1)
-            .chain(p.published.iter().filter(|q| q.0 >= x_lo && q.0 <= x_hi).map(|q| q.1))
-            .filter(|y| *y > 0.0 && y.is_finite());
-        let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
-        for y in ys {
-            y0 = y0.min(y.log10());
-            y1 = y1.max(y.log10());
-        }
-        if !y0.is_finite() {
-            (y0, y1) = (0.0, 1.0);
-        }
-        let (y0, y1) = (
-            y0.floor(),
-            if y1.ceil() > y0.floor() {
-                y1.ceil()
-            } else {
-                y0.floor() + 1.0
+            .map(|s| {
+                let m = of(s);
+                (s.elevation_deg, m.mean, m.stderr)
+            })
+            .collect()
+    };
+    let illuminance = measured(|s| s.illuminance.total());
+    let zenith = measured(|s| s.zenith.luminance());
+    let x = Axis::linear_fit("star elevation (°)", steps.iter().map(|s| s.elevation_deg), 3.0).reversed();
+    let charts = [
+        chart(
+            "Horizontal illuminance at the camera",
+            "illuminance (lux)",
+            &x,
+            &illuminance,
+            (&PUBLISHED_ILLUMINANCE, "AMS Glossary, clear sky"),
+        ),
+        chart(
+            "Zenith luminance",
+            "luminance (cd/m²)",
+            &x,
+            &zenith,
+            (&PUBLISHED_ZENITH, "Koomen et al. 1952, sea level"),
+        ),
+    ];
+    let layout = Layout {
+        panel: (520.0, 400.0),
+        margins: [72.0, 20.0, 36.0, 52.0],
+        legend_width: 210.0,
+    };
+    svg(&charts, &layout)
+}
+
+/// One panel of the sweep: its `(x, mean, stderr)` points as a line with ±1σ bars, the
+/// published values inside the sweep's range as squares, y log over both, and the twilight
+/// boundaries.
+fn chart(title: &str, y_label: &str, x: &Axis, points: &[(f64, f64, f64)], published: (&[(f64, f64)], &str)) -> Chart {
+    let (published, published_label) = published;
+    let published: Vec<(f64, f64)> = published.iter().copied().filter(|q| x.contains(q.0)).collect();
+    let y = Axis::log_fit(y_label, points.iter().map(|q| q.1).chain(published.iter().map(|q| q.1)));
+    let boundaries = [
+        (0.0, "sunset"),
+        (-6.0, "civil"),
+        (-12.0, "nautical"),
+        (-18.0, "astronomical"),
+    ];
+    Chart {
+        title: title.to_string(),
+        x: x.clone(),
+        y,
+        curves: vec![
+            Curve {
+                name: "dusk (±1σ)".to_string(),
+                colour: COLOURS[0].to_string(),
+                points: points.iter().map(|q| (q.0, q.1)).collect(),
+                errors: points.iter().map(|q| q.2).collect(),
+                line: true,
+                marker: Marker::Dot(2.0),
             },
-        );
-        let (aw, ah) = (pw - ml - mr, ph - mt - mb);
-        let sx = |x: f64| ox + ml + (x_hi - x) / (x_hi - x_lo) * aw;
-        let sy = |y: f64| mt + ah - (y.max(1e-300).log10() - y0) / (y1 - y0) * ah;
-        let _ = writeln!(
-            s,
-            r##"<text x="{}" y="22" text-anchor="middle" font-size="14">{}</text>"##,
-            ox + ml + aw / 2.0,
-            escape(p.title)
-        );
-        // Decade grid and labels.
-        let mut d = y0 as i32;
-        while d as f64 <= y1 {
-            let y = mt + ah - (d as f64 - y0) / (y1 - y0) * ah;
-            let _ = writeln!(
-                s,
-                r##"<line x1="{}" y1="{y}" x2="{}" y2="{y}" stroke="#ddd"/><text x="{}" y="{}" text-anchor="end">1e{d}</text>"##,
-                ox + ml,
-                ox + ml + aw,
-                ox + ml - 4.0,
-                y + 4.0
-            );
-            d += 1;
-        }
-        // The twilight boundaries.
-        for (e, name) in [
-            (0.0, "sunset"),
-            (-6.0, "civil"),
-            (-12.0, "nautical"),
-            (-18.0, "astronomical"),
-        ] {
-            if e <= x_hi && e >= x_lo {
-                let x = sx(e);
-                let _ = writeln!(
-                    s,
-                    r##"<line x1="{x}" y1="{mt}" x2="{x}" y2="{}" stroke="#999" stroke-dasharray="4 3"/><text x="{}" y="{}" font-size="10" fill="#666" transform="rotate(-90 {} {})">{name}</text>"##,
-                    mt + ah,
-                    x - 3.0,
-                    mt + 60.0,
-                    x - 3.0,
-                    mt + 60.0
-                );
-            }
-        }
-        // Axes and x ticks every 3°.
-        let _ = writeln!(
-            s,
-            r##"<rect x="{}" y="{mt}" width="{aw}" height="{ah}" fill="none" stroke="#333"/>"##,
-            ox + ml
-        );
-        let mut t = (x_hi / 3.0).floor() * 3.0;
-        while t >= x_lo - 1e-9 {
-            let x = sx(t);
-            let _ = writeln!(
-                s,
-                r##"<line x1="{x}" y1="{}" x2="{x}" y2="{}" stroke="#333"/><text x="{x}" y="{}" text-anchor="middle">{t}</text>"##,
-                mt + ah,
-                mt + ah + 4.0,
-                mt + ah + 17.0
-            );
-            t -= 3.0;
-        }
-        let _ = writeln!(
-            s,
-            r##"<text x="{}" y="{}" text-anchor="middle">star elevation (°)</text><text x="{}" y="{}" text-anchor="middle" transform="rotate(-90 {} {})">{}</text>"##,
-            ox + ml + aw / 2.0,
-            ph - 12.0,
-            ox + 16.0,
-            mt + ah / 2.0,
-            ox + 16.0,
-            mt + ah / 2.0,
-            escape(p.y_label)
-        );
-        // The sweep: a line, ±1σ bars.
-        let mut path = String::new();
-        for (x, y, _) in p.points.iter().filter(|q| q.1 > 0.0) {
-            let _ = write!(
-                path,
-                "{}{:.2},{:.2} ",
-                if path.is_empty() { "M" } else { "L" },
-                sx(*x),
-                sy(*y)
-            );
-        }
-        let _ = writeln!(
-            s,
-            r##"<path d="{path}" fill="none" stroke="#1f77b4" stroke-width="2"/>"##
-        );
-        for (x, y, e) in p.points.iter().filter(|q| q.1 > 0.0) {
-            let (a, b) = (sy((y - e).max(y * 1e-3)), sy(y + e));
-            let _ = writeln!(
-                s,
-                r##"<line x1="{0:.2}" y1="{a:.2}" x2="{0:.2}" y2="{b:.2}" stroke="#1f77b4"/><circle cx="{0:.2}" cy="{1:.2}" r="2" fill="#1f77b4"/>"##,
-                sx(*x),
-                sy(*y)
-            );
-        }
-        // Published values.
-        for (x, y) in p.published.iter().filter(|q| q.0 >= x_lo && q.0 <= x_hi) {
-            let _ = writeln!(
-                s,
-                r##"<rect x="{:.2}" y="{:.2}" width="8" height="8" fill="none" stroke="#d62728" stroke-width="1.5"/>"##,
-                sx(*x) - 4.0,
-                sy(*y) - 4.0
-            );
-        }
-        let lx = ox + ml + aw - 210.0;
-        let _ = writeln!(
-            s,
-            r##"<line x1="{lx}" y1="{0}" x2="{1}" y2="{0}" stroke="#1f77b4" stroke-width="2"/><text x="{2}" y="{3}">dusk (±1σ)</text><rect x="{4}" y="{5}" width="8" height="8" fill="none" stroke="#d62728" stroke-width="1.5"/><text x="{2}" y="{6}">{7}</text>"##,
-            mt + 14.0,
-            lx + 20.0,
-            lx + 26.0,
-            mt + 18.0,
-            lx + 6.0,
-            mt + 28.0,
-            mt + 36.0,
-            escape(p.published_label)
-        );
+            Curve {
+                name: published_label.to_string(),
+                colour: COLOURS[1].to_string(),
+                points: published,
+                errors: Vec::new(),
+                line: false,
+                marker: Marker::Square(8.0),
+            },
+        ],
+        marks: boundaries.iter().map(|&(e, name)| (e, name.to_string())).collect(),
     }
-    s.push_str("</svg>\n");
-    s
 }
 
 /// A grid of the frames (8-bit RGB, equal sizes), each labelled, as SVG with the PNGs embedded.

@@ -1,0 +1,3 @@
+//! What the commands write for people to read: plots (SVG and PNG).
+
+pub mod plot;
