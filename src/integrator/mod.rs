@@ -5,9 +5,13 @@
 //! An integrator sees the runtime [`World`] (atmosphere, ground, lights), a ray, the path's
 //! wavelengths and a random stream — never the TOML schema.
 
+pub mod emission;
+pub mod mixture;
 pub mod multiple;
+pub mod nee;
 pub mod reference;
 pub mod single;
+pub mod volpath;
 
 use crate::atmosphere::Coefficients;
 use crate::distance::DistanceSamplerKind;

@@ -25,6 +25,30 @@ pub fn uniform_sphere_pdf() -> f64 {
     0.25 / PI
 }
 
+/// Cosine-weighted direction on the hemisphere about +z (Malley's method): a uniform point
+/// on the unit disk, `r = √u0`, `φ = 2π u1`, lifted to the hemisphere.
+pub fn sample_cosine_hemisphere(u: [f64; 2]) -> DVec3 {
+    let r = u[0].sqrt();
+    let phi = 2.0 * PI * u[1];
+    DVec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u[0]).max(0.0).sqrt())
+}
+
+/// pdf w.r.t. solid angle of [`sample_cosine_hemisphere`] at a direction with cosine `cos_theta`
+/// to +z: `cos θ / π` above the horizon, 0 below.
+pub fn cosine_hemisphere_pdf(cos_theta: f64) -> f64 {
+    if cos_theta > 0.0 { cos_theta / PI } else { 0.0 }
+}
+
+/// Inverse of [`sample_cosine_hemisphere`]: the `u` that maps to the unit direction `w`
+/// (`u0 = sin²θ`, `u1 = φ/2π` in `[0, 1)`).
+pub fn invert_cosine_hemisphere(w: DVec3) -> [f64; 2] {
+    let mut phi = w.y.atan2(w.x);
+    if phi < 0.0 {
+        phi += 2.0 * PI;
+    }
+    [(w.x * w.x + w.y * w.y).min(1.0), phi / (2.0 * PI)]
+}
+
 /// A cone of directions about a unit axis with half-angle `theta_max`, with
 /// `1 - cos(theta_max)` stored as `2 sin²(theta_max/2)` so that cones of a few milliradians keep
 /// full precision.
@@ -126,5 +150,47 @@ mod tests {
             // Normalisation: pdf · solid angle = 1.
             assert!((pdf * 2.0 * PI * cone.one_minus_cos_max - 1.0).abs() < 1e-12);
         }
+    }
+
+    /// The ground bounce's cosine sampler against `cos θ / π` on the hemisphere, binned in
+    /// `(cos θ, φ)` (where the density is `cos θ / π` per unit `cos θ` and `φ`).
+    #[test]
+    fn cosine_hemisphere_passes_chi_square() {
+        let mut s = Stream::new(3, 1, 4);
+        let samples: Vec<[f64; 2]> = (0..200_000)
+            .map(|_| {
+                let d = sample_cosine_hemisphere(s.uniform2());
+                assert!((d.length() - 1.0).abs() < 1e-12 && d.z >= 0.0, "{d:?}");
+                [d.z, d.y.atan2(d.x)]
+            })
+            .collect();
+        Chi2::new([0.0, 1.0], [-PI, PI], 21, 11).assert_fits(&samples, |c, _| c / PI, 0.01, "cosine hemisphere");
+        // The helper would see a uniform hemisphere instead.
+        let uniform: Vec<[f64; 2]> = (0..200_000)
+            .map(|_| {
+                let u = s.uniform2();
+                [u[0], PI * (2.0 * u[1] - 1.0)]
+            })
+            .collect();
+        assert!(Chi2::new([0.0, 1.0], [-PI, PI], 21, 11).p_value(&uniform, |c, _| c / PI) < 1e-6);
+    }
+
+
+    /// `invert_cosine_hemisphere(sample_cosine_hemisphere(u)) ≈ u`, and the pdf integrates to 1
+    /// over the hemisphere (midpoint rule in `cos θ`, the density times `2π`).
+    #[test]
+    fn cosine_hemisphere_round_trips_and_integrates_to_one() {
+        for u in [[0.1, 0.2], [0.5, 0.7], [0.99, 0.01], [1e-6, 0.5], [0.3, 0.999]] {
+            let w = sample_cosine_hemisphere(u);
+            assert!((w.length() - 1.0).abs() < 1e-12);
+            let back = invert_cosine_hemisphere(w);
+            assert!((back[0] - u[0]).abs() < 1e-9 && (back[1] - u[1]).abs() < 1e-9, "{back:?} vs {u:?}");
+        }
+        let n = 10_000;
+        let integral: f64 = (0..n)
+            .map(|i| cosine_hemisphere_pdf((i as f64 + 0.5) / n as f64) * 2.0 * PI / n as f64)
+            .sum();
+        assert!((integral - 1.0).abs() < 1e-6, "{integral}");
+        assert_eq!(cosine_hemisphere_pdf(-0.3), 0.0);
     }
 }
