@@ -201,10 +201,10 @@ mod tests {
     use crate::integrator::PathSpectra;
     use crate::math::frame::Frame;
     use crate::sampling::Stream;
-    use std::f64::consts::PI;
     use crate::sampling::testing::{Chi2, sidak_alpha};
     use crate::scene::Scene;
     use crate::spectral::SampledWavelengths;
+    use std::f64::consts::PI;
     use std::path::Path;
 
     fn fig8(star_el: f64) -> Scene {

@@ -175,7 +175,6 @@ mod tests {
         assert!(Chi2::new([0.0, 1.0], [-PI, PI], 21, 11).p_value(&uniform, |c, _| c / PI) < 1e-6);
     }
 
-
     /// `invert_cosine_hemisphere(sample_cosine_hemisphere(u)) ≈ u`, and the pdf integrates to 1
     /// over the hemisphere (midpoint rule in `cos θ`, the density times `2π`).
     #[test]
@@ -184,7 +183,10 @@ mod tests {
             let w = sample_cosine_hemisphere(u);
             assert!((w.length() - 1.0).abs() < 1e-12);
             let back = invert_cosine_hemisphere(w);
-            assert!((back[0] - u[0]).abs() < 1e-9 && (back[1] - u[1]).abs() < 1e-9, "{back:?} vs {u:?}");
+            assert!(
+                (back[0] - u[0]).abs() < 1e-9 && (back[1] - u[1]).abs() < 1e-9,
+                "{back:?} vs {u:?}"
+            );
         }
         let n = 10_000;
         let integral: f64 = (0..n)

@@ -59,7 +59,9 @@ pub fn background_seen(world: &World, ps: &PathSpectra, ray: &Ray, out: &mut Lay
 /// weight (the camera ray's own view of the lights is [`lights_seen_directly`]); the path had
 /// one event fewer than this segment's depth.
 pub fn escape(tracer: &Tracer, path: &PathState, tau_full: SampledSpectrum, pass: f64, out: &mut Layers) {
-    let Tracer { world, ps, settings, .. } = *tracer;
+    let Tracer {
+        world, ps, settings, ..
+    } = *tracer;
     let mis = settings.mis;
     let Some(pv) = path.prev else {
         return;

@@ -4,8 +4,8 @@
 
 use super::segment::Segment;
 use super::state::{PathState, Tracer, add};
-use crate::integrator::mixture::DirectionMixture;
 use crate::integrator::Layers;
+use crate::integrator::mixture::DirectionMixture;
 use crate::math::Ray;
 use crate::math::frame::Frame;
 use crate::sampling::Stream;
@@ -24,7 +24,9 @@ pub fn reflect(
     st: &mut Stream,
     out: &mut Layers,
 ) -> ControlFlow<()> {
-    let Tracer { world, ps, settings, .. } = *tracer;
+    let Tracer {
+        world, ps, settings, ..
+    } = *tracer;
     let mis = settings.mis;
     let tau_full = seg.tau_full.expect("computed with the columns");
     let albedo = world.ground.albedo();

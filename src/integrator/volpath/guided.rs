@@ -109,7 +109,15 @@ pub trait Hooks<'a> {
     fn survival(&self, depth: u32, max_depth: u32, throughput: &Throughput, ahead: LightAhead) -> f64;
     /// The guided collision on this segment (`fly`: the path draws a collision at all), and
     /// the ground's light beyond it.
-    fn collision_share(&self, world: &World, ps: &PathSpectra, seg: &Segment, depth: u32, fly: bool, splits_left: u32) -> SegmentGuide;
+    fn collision_share(
+        &self,
+        world: &World,
+        ps: &PathSpectra,
+        seg: &Segment,
+        depth: u32,
+        fly: bool,
+        splits_left: u32,
+    ) -> SegmentGuide;
     /// The guide's estimate of the pixel, taken on the camera ray where its roulette or its
     /// splitting wants it.
     fn estimate_pixel(&mut self, world: &World, seg: &Segment, sg: &SegmentGuide);
@@ -184,7 +192,15 @@ impl<'a> Hooks<'a> for Option<PathGuide<'a>> {
         thr.max(ahead).max(floor).min(1.0)
     }
 
-    fn collision_share(&self, world: &World, ps: &PathSpectra, seg: &Segment, depth: u32, fly: bool, splits_left: u32) -> SegmentGuide {
+    fn collision_share(
+        &self,
+        world: &World,
+        ps: &PathSpectra,
+        seg: &Segment,
+        depth: u32,
+        fly: bool,
+        splits_left: u32,
+    ) -> SegmentGuide {
         let Some(g) = self else {
             return SegmentGuide::none();
         };
@@ -213,7 +229,11 @@ impl<'a> Hooks<'a> for Option<PathGuide<'a>> {
         let a_d = match &importance {
             Some(imp) if ground => {
                 let inside = imp.total();
-                if inside + beyond > 0.0 { a_d * inside / (inside + beyond) } else { a_d }
+                if inside + beyond > 0.0 {
+                    a_d * inside / (inside + beyond)
+                } else {
+                    a_d
+                }
             }
             _ => a_d,
         };
@@ -324,7 +344,12 @@ impl SegmentGuide {
     /// `p_dir` and an escape past the next segment's guided share, `Ω (a_d p_g + (1 − a_d) p_ff)
     /// p_dir (1 − a_next) T★` (without the columns the path cannot fly, and the competing
     /// strategy has no share).
-    pub fn escape_density(&self, n: &NeeSample, p_dir: SampledSpectrum, tau_full: Option<SampledSpectrum>) -> SampledSpectrum {
+    pub fn escape_density(
+        &self,
+        n: &NeeSample,
+        p_dir: SampledSpectrum,
+        tau_full: Option<SampledSpectrum>,
+    ) -> SampledSpectrum {
         let (a_d, a_next) = (self.a_d, self.a_next);
         match &self.importance {
             Some(imp) => {

@@ -100,7 +100,9 @@ fn trace(
     st: &mut Stream,
     out: &mut Layers,
 ) {
-    let Tracer { world, ps, settings, .. } = *tracer;
+    let Tracer {
+        world, ps, settings, ..
+    } = *tracer;
     let atm = &world.atmosphere;
     let max_depth = settings.max_depth;
     while path.depth <= max_depth {

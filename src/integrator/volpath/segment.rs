@@ -54,7 +54,13 @@ impl Segment {
 
     /// The path's own collision from `u_ff`: free flight with the hero's extinction or (share
     /// `a_d` where the guide's importance is given) a guided one. The columns must be there.
-    pub fn collide(&self, atm: &Atmosphere, guide: &SegmentGuide, u_ff: f64, weights_h: &[f64; MAX_CONSTITUENTS]) -> Flight {
+    pub fn collide(
+        &self,
+        atm: &Atmosphere,
+        guide: &SegmentGuide,
+        u_ff: f64,
+        weights_h: &[f64; MAX_CONSTITUENTS],
+    ) -> Flight {
         let full = self.full.as_ref().expect("computed whenever the path flies");
         let a_d = guide.a_d;
         if let Some(imp) = &guide.importance
@@ -84,7 +90,9 @@ pub struct Plan<'m> {
 /// path's own collision, direction and escape (with probability `q` past the collision, where
 /// the light MIS is on).
 pub fn nee(tracer: &Tracer, seg: &Segment, plan: &Plan, draws: &Draws, path: &PathState, out: &mut Layers) {
-    let Tracer { world, ps, settings, .. } = *tracer;
+    let Tracer {
+        world, ps, settings, ..
+    } = *tracer;
     let Some(n) = segment_nee(
         world,
         &plan.selection,
@@ -112,7 +120,9 @@ pub fn nee(tracer: &Tracer, seg: &Segment, plan: &Plan, draws: &Draws, path: &Pa
 /// scattering events): emission along it from the uniform number `u`, and the background if
 /// it leaves the atmosphere.
 pub fn night_sky(tracer: &Tracer, seg: &Segment, path: &PathState, u: f64, out: &mut Layers) {
-    let Tracer { world, ps, settings, .. } = *tracer;
+    let Tracer {
+        world, ps, settings, ..
+    } = *tracer;
     let full = seg.full.as_ref().expect("computed for the night sky's light");
     let c = night_light(&world.atmosphere, ps, &seg.ray, seg.iv, full, u);
     if !c.is_zero()

@@ -5,9 +5,9 @@
 use super::escape::PhaseVertex;
 use crate::atmosphere::MAX_CONSTITUENTS;
 use crate::integrator::{HeroMis, Layers, MultipleScattering, PathSpectra};
-use crate::world::World;
 use crate::math::Ray;
 use crate::spectral::SampledSpectrum;
+use crate::world::World;
 
 /// What every step of a camera path reads: the world, the path's spectra and the settings.
 #[derive(Clone, Copy)]
