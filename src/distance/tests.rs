@@ -9,7 +9,9 @@ use crate::scene::Scene;
 use crate::spectral::SampledWavelengths;
 
 fn scene() -> Scene {
-    Scene::load(None, &["star.irradiance=unit".into()]).unwrap()
+    Scene::load(None, &[])
+        .and_then(|s| s.edit(|d| d.star.irradiance = crate::light::Irradiance::Unit))
+        .unwrap()
 }
 
 /// Rays from 1 m, 10 km and 400 km in many directions, with the shadow case of each.
@@ -240,7 +242,14 @@ fn product_density_tracks_the_star_transmittance() {
 
 /// The full model (ozone, aerosols) of `scenes/fig8.toml`, star 5.711° below the horizon.
 fn full_scene() -> Scene {
-    Scene::load(None, &["star.irradiance=unit".into(), "atmosphere.preset=full".into()]).unwrap()
+    Scene::load(None, &[])
+        .and_then(|s| {
+            s.edit(|d| {
+                d.star.irradiance = crate::light::Irradiance::Unit;
+                d.atmosphere.preset = Some(crate::scene::Preset::Full);
+            })
+        })
+        .unwrap()
 }
 
 /// The phase function `p_c(ω·d)` per constituent for a ray and the star, at wavelengths `wl`.
