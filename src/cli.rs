@@ -125,7 +125,7 @@ impl SceneArgs {
     pub fn overrides(&self) -> Vec<String> {
         let mut o = self.set.clone();
         if let Some(s) = self.sampler {
-            o.push(format!("render.sampler={}", s.name()));
+            o.push(format!("render.distance={}", s.name()));
         }
         if let Some(s) = self.seed {
             o.push(format!("render.seed={s}"));

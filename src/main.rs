@@ -538,11 +538,9 @@ type StarAt = (f64, f64, Option<chrono::DateTime<chrono::Utc>>);
 fn run_twilight(a: TwilightArgs) -> Result<(), dusk::CliError> {
     use dusk::photometry::estimate::Budget;
     use dusk::twilight::{Options, Step, measure, scene_at};
-    let mut scene_args = a.scene.clone();
-    scene_args
-        .set
-        .push(format!("render.ms_estimator=\"{}\"", a.ms_estimator.name()));
-    let mut base = load(&scene_args)?;
+    let mut base = load(&a.scene)?
+        .edit(|d| d.render.set_estimator(a.ms_estimator))
+        .map_err(|e| dusk::CliError::input(e.0))?;
     // The night sky's own light, unless the scene says what it wants ([night]) or --no-night:
     // the background always, airglow where the atmosphere reaches its layers (320 km).
     if !a.no_night && base.file_night().is_none() {

@@ -61,8 +61,11 @@ const CASES: &[(&str, &[&str])] = &[
     ("render.seed", NONE),
     ("render.exposure_ev", NONE),
     ("render.max_depth", NONE),
-    ("render.star_directed_fraction", NONE),
-    ("render.star_directed_g", NONE),
+    ("render.experimental.star_directed_fraction", NONE),
+    ("render.experimental.star_directed_g", NONE),
+    ("render.guide.fraction", NONE),
+    ("render.guide.fraction_broad", NONE),
+    ("render.guide.distance_fraction", NONE),
     ("atmosphere.constituent.0.density.scale_height_m", NONE),
     ("atmosphere.constituent.0.density.reference_altitude_m", NONE),
     ("atmosphere.constituent.0.density.bottom_altitude_m", NONE),
@@ -201,4 +204,40 @@ fn shipped_scenes_load_and_round_trip() {
             .unwrap_or_else(|e| panic!("{}: {e}\n{text}", p.display()));
         assert_eq!(again.to_toml(), text, "{}", p.display());
     }
+}
+
+/// A `--set` number beyond what a 64-bit float holds is reported as out of range (not taken
+/// as a string), naming the key.
+#[test]
+fn set_of_a_number_beyond_f64_is_out_of_range() {
+    for key in ["star.elevation_deg", "render.guide.fraction", "x"] {
+        let set = format!("{key}=1e400");
+        let o = dusk(&probe_args(&[], Some(&set)));
+        let err = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "--set {set}: {err}");
+        assert!(
+            err.contains(key) && err.contains("1e400") && err.contains("out of range") && !err.contains("string"),
+            "--set {set}: {err}"
+        );
+    }
+}
+
+/// An emission line outside the rendered spectral range is rejected with the field, the value
+/// and the allowed range (it would otherwise contribute nothing and null the reference).
+#[test]
+fn emission_lines_outside_the_spectral_range_are_rejected() {
+    for nm in ["2000.0", "300.0"] {
+        let set =
+            format!("atmosphere.constituent.0.emission={{lines=[{{wavelength_nm={nm},rayleigh=100.0,width_nm=2.0}}]}}");
+        let o = dusk(&probe_args(&[], Some(&set)));
+        let err = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{nm} nm: {err}");
+        assert!(
+            err.contains("wavelength_nm") && err.contains(nm.trim_end_matches(".0")) && err.contains("[360, 830] nm"),
+            "{nm} nm: {err}"
+        );
+    }
+    let ok = "atmosphere.constituent.0.emission={lines=[{wavelength_nm=557.7,rayleigh=100.0,width_nm=2.0}]}";
+    let o = dusk(&probe_args(&[], Some(ok)));
+    assert!(o.status.success(), "{}", text(&o.stderr));
 }

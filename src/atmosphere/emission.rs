@@ -31,7 +31,7 @@ pub const RAYLEIGH_PHOTONS_M2_S: f64 = 1e10;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EmissionLine {
-    /// Centre wavelength (nm, 200 … 2500).
+    /// Centre wavelength (nm, 360 … 830: the spectral range dusk renders).
     pub wavelength_nm: f64,
     /// Zenith column intensity (rayleigh, 0 … 1e7).
     pub rayleigh: f64,
@@ -80,10 +80,10 @@ impl EmissionSection {
         for (i, l) in self.lines.iter().enumerate() {
             let k = |f: &str| format!("emission.lines[{i}].{f}");
             check(
-                (200.0..=2500.0).contains(&l.wavelength_nm),
+                (crate::spectral::LAMBDA_MIN..=crate::spectral::LAMBDA_MAX).contains(&l.wavelength_nm),
                 k("wavelength_nm"),
                 l.wavelength_nm,
-                "must be in [200, 2500] nm",
+                "must be in [360, 830] nm, the spectral range rendered",
             )?;
             check(
                 (0.0..=1e7).contains(&l.rayleigh),

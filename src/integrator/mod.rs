@@ -5,6 +5,7 @@
 //! An integrator sees the runtime [`World`] (atmosphere, ground, lights), a ray, the path's
 //! wavelengths and a random stream — never the TOML schema.
 
+mod auto;
 pub mod multiple;
 pub mod reference;
 pub mod single;
@@ -17,6 +18,10 @@ use crate::sampling::Stream;
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
+
+pub use auto::{
+    AUTO_LIT_SHARE, AUTO_NIGHT_DEPRESSION_DEG, EstimatorChoice, MsEstimator, auto_estimator, lit_share_of_zenith,
+};
 
 /// How the estimates at the four hero wavelengths are weighted.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -52,14 +57,13 @@ pub enum IntegratorKind {
     Multiple,
 }
 
-/// How the multiple-scattering path tracer samples its paths (`render.ms_estimator`; the
-/// default is `auto`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+/// How the multiple-scattering path tracer samples its paths, as built (the scene's
+/// [`EstimatorChoice`] resolved).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
-pub enum MsEstimator {
+pub enum Estimator {
     /// The mixture's phase function alone (constituent ∝ hero scattering, then its phase),
-    /// free-flight collisions, shadow-aware NEE: the estimator before the twilight work, number
-    /// for number.
+    /// free-flight collisions, shadow-aware NEE.
     Baseline,
     /// One-sample MIS of the phase function with a lobe about the light's centre
     /// (Buras & Mayer 2011's detector directional importance sampling; see [`StarLobe`]).
@@ -71,81 +75,10 @@ pub enum MsEstimator {
     Guided,
     /// The twilight estimator: phase function, star lobe and radiance guide in one mixture.
     Twilight,
-    /// `guided` where the planet's shadow covers the camera's sky, else `baseline`: chosen when
-    /// the scene is built ([`auto_estimator`]).
-    #[default]
-    Auto,
-}
-
-/// The lit share of the zenith column's scattering (at 550 nm) below which `auto` takes the
-/// guided estimator: by day, and in the first degrees of dusk, a phase-sampled random walk
-/// finds the light and the guide's extra cost per path buys nothing (fig8's atmosphere at 550
-/// nm, the zenith and 10° up towards and away from the star, the guide's build aside: with the
-/// star 2° below the horizon the guided estimator was 0.4–1.5× as efficient as the baseline,
-/// its zenith column 34 % lit; at 3.5° below, 1.3–3×, 11 % lit; at 5.7°, ×4–38, 0.6 % lit; by
-/// day 0.2–0.4×). The share falls through 0.2 at 2.7° below the horizon there.
-pub const AUTO_LIT_SHARE: f64 = 0.2;
-
-/// How far below the horizon (degrees) the brightest light may be for `auto` to guide where the
-/// night sky's own light (airglow, the background) is present: beyond astronomical twilight
-/// the night sky outshines the twilight, the guide knows nothing of it, and a guided path costs
-/// several baseline ones (`night-dark`, `night-moon`: the guided estimator 0.07–0.4× as efficient).
-pub const AUTO_NIGHT_DEPRESSION_DEG: f64 = 18.0;
-
-/// What `auto` means for `world` seen from `camera` (a point, relative to the planet's centre):
-/// `guided` where the brightest light (its irradiance at 550 nm) lights less than
-/// [`AUTO_LIT_SHARE`] of the scattering in the zenith column above the camera — its planet's
-/// shadow covers the camera's sky — unless the night sky's own light is present and that light
-/// is more than [`AUTO_NIGHT_DEPRESSION_DEG`] below the horizon; else `baseline`.
-pub fn auto_estimator(world: &crate::world::World, camera: crate::math::DVec3) -> MsEstimator {
-    let Some((li, _)) = world
-        .lights()
-        .iter()
-        .map(|l| l.irradiance(550.0))
-        .enumerate()
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-    else {
-        return MsEstimator::Baseline;
-    };
-    let dir = world.lights()[li].direction();
-    let up = camera.normalize();
-    let depression = -dir.dot(up).clamp(-1.0, 1.0).asin().to_degrees();
-    if world.has_night_light() && depression > AUTO_NIGHT_DEPRESSION_DEG {
-        return MsEstimator::Baseline;
-    }
-    if lit_share_of_zenith(world, camera, dir) < AUTO_LIT_SHARE {
-        MsEstimator::Guided
-    } else {
-        MsEstimator::Baseline
-    }
-}
-
-/// The share of the scattering optical depth (550 nm) of the zenith column above `camera` that
-/// a light along `dir` reaches (outside the planet's exact shadow cylinder, the ground's own
-/// radius: a declared lowest terrain is a bound for the samplers, not more shadow); 1 without a
-/// column.
-pub fn lit_share_of_zenith(world: &crate::world::World, camera: crate::math::DVec3, dir: crate::math::DVec3) -> f64 {
-    let atm = &world.atmosphere;
-    let zenith = crate::math::Ray::new(camera, camera.normalize());
-    let Some(iv) = world.interval(&zenith) else {
-        return 1.0;
-    };
-    let k = atm.coefficients(&crate::spectral::SampledWavelengths::monochromatic(550.0));
-    let scattering = |a: f64, b: f64| -> f64 {
-        let col = atm.columns(&zenith, a, b);
-        (0..k.count).map(|c| k.sigma_s[c][0] * col[c]).sum()
-    };
-    let total = scattering(iv.t0, iv.t1);
-    if !(total > 0.0) {
-        return 1.0;
-    }
-    let lit = crate::distance::shadow::lit_intervals(&zenith, iv.t0, iv.t1, dir, world.ground.exact_shadow_radius());
-    let lit_part: f64 = lit.intervals[..lit.count].iter().map(|&(a, b)| scattering(a, b)).sum();
-    (lit_part / total).clamp(0.0, 1.0)
 }
 
 crate::named_enum!(HeroMis, "hero-wavelength weighting", [Balance => "balance", Hero => "hero"]);
-crate::named_enum!(MsEstimator, "multiple-scattering estimator", [Baseline => "baseline", StarDirected => "star-directed", Guided => "guided", Twilight => "twilight", Auto => "auto"]);
+crate::named_enum!(Estimator, "multiple-scattering estimator", [Baseline => "baseline", StarDirected => "star-directed", Guided => "guided", Twilight => "twilight"]);
 crate::named_enum!(IntegratorKind, "integrator", [Single => "single", Multiple => "multiple"]);
 
 /// Single scattering: one NEE sample along the camera ray.
@@ -164,7 +97,7 @@ pub struct MultipleScattering {
     pub max_depth: u32,
     /// Weight NEE against phase sampling that reaches a light (balance heuristic).
     pub light_mis: bool,
-    /// `None`: directions from the phase function (`render.ms_estimator = "baseline"`);
+    /// `None`: directions from the phase function (`render.estimator = "baseline"`);
     /// `Some`: from the star-directed mixture.
     pub star_directed: Option<StarLobe>,
     /// `Some`: the radiance guide takes a share of the direction mixture.
@@ -236,13 +169,14 @@ pub struct StarLobe {
 }
 
 impl MultipleScattering {
-    /// The estimator these settings make (`auto` was resolved when the scene was built).
-    pub fn estimator(&self) -> MsEstimator {
+    /// The estimator these settings make (`auto` was resolved when the scene was built): the
+    /// star lobe and the guide are its parts.
+    pub fn estimator(&self) -> Estimator {
         match (self.star_directed.is_some(), self.guide.is_some()) {
-            (false, false) => MsEstimator::Baseline,
-            (true, false) => MsEstimator::StarDirected,
-            (false, true) => MsEstimator::Guided,
-            (true, true) => MsEstimator::Twilight,
+            (false, false) => Estimator::Baseline,
+            (true, false) => Estimator::StarDirected,
+            (false, true) => Estimator::Guided,
+            (true, true) => Estimator::Twilight,
         }
     }
 

@@ -17,7 +17,7 @@
 //!   typical continental value), single-scattering albedo 0.9 (Bruneton 2017), and a
 //!   Cornette-Shanks phase function with g = 0.76 (the paper §4, after Bruneton & Neyret).
 
-use super::file::AtmosphereSection;
+use super::schema::AtmosphereSection;
 use crate::atmosphere::{Constituent, DensityProfile, SpectralCoefficient};
 use crate::phase::PhaseFunction;
 use crate::spectral::table::parse_csv;

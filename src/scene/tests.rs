@@ -1,4 +1,6 @@
 use super::*;
+use crate::distance::DistanceSamplerKind;
+use crate::integrator::StarLobe;
 
 #[test]
 fn default_scene_loads() {
@@ -11,7 +13,7 @@ fn default_scene_loads() {
 
 #[test]
 fn overrides_change_values_and_are_validated() {
-    let s = Scene::load(None, &["star.elevation_deg=-12".into(), "render.sampler=nds".into()]).unwrap();
+    let s = Scene::load(None, &["star.elevation_deg=-12".into(), "render.distance=nds".into()]).unwrap();
     assert_eq!(s.integrator.sampler(), DistanceSamplerKind::Nds);
     assert!((s.file.star.elevation_deg.unwrap() + 12.0).abs() < 1e-12);
     let e = Scene::load(None, &["star.elevation_deg=120".into()]).unwrap_err().0;
@@ -19,7 +21,7 @@ fn overrides_change_values_and_are_validated() {
         e.contains("star.elevation_deg") && e.contains("120") && e.contains("-90 and 90"),
         "{e}"
     );
-    let e = Scene::load(None, &["render.sampler=magic".into()]).unwrap_err().0;
+    let e = Scene::load(None, &["render.distance=magic".into()]).unwrap_err().0;
     assert!(e.contains("magic") && e.contains("shadow-aware"), "{e}");
 }
 
@@ -58,22 +60,25 @@ fn bad_input_names_file_key_value_and_range() {
     assert!(e.starts_with("bad.toml:") && e.contains("moons"), "{e}");
 }
 
-/// `render.pixel_sampler` reaches the render settings (Sobol by default), does not change the
-/// reference's cache key, and a bad value names the key and the allowed values.
+/// `render.experimental.random_numbers` reaches the render settings (Sobol by default), does
+/// not change the reference's cache key, and a bad value names the key and the allowed values.
 #[test]
 fn pixel_sampler_reaches_the_render_and_is_validated() {
     use crate::sampling::PixelSampler;
     let sobol = Scene::load(None, &[]).unwrap();
-    let independent = Scene::load(None, &["render.pixel_sampler=independent".into()]).unwrap();
+    let independent = Scene::load(None, &["render.experimental.random_numbers=independent".into()]).unwrap();
     assert_eq!(sobol.render.pixel_sampler, PixelSampler::Sobol);
     assert_eq!(independent.render.pixel_sampler, PixelSampler::Independent);
     assert_eq!(sobol.reference_key(), independent.reference_key());
-    assert!(independent.to_toml().contains("pixel_sampler = \"independent\""));
-    let e = Scene::load(None, &["render.pixel_sampler=halton".into()])
+    assert!(independent.to_toml().contains("random_numbers = \"independent\""));
+    let e = Scene::load(None, &["render.experimental.random_numbers=halton".into()])
         .unwrap_err()
         .0;
     assert!(
-        e.contains("render.pixel_sampler") && e.contains("halton") && e.contains("sobol") && e.contains("independent"),
+        e.contains("render.experimental.random_numbers")
+            && e.contains("halton")
+            && e.contains("sobol")
+            && e.contains("independent"),
         "{e}"
     );
 }
@@ -90,21 +95,21 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
         Integrator::Single(_) => panic!("single"),
     };
     assert_eq!(star(&multiple(&[]).unwrap()), None);
-    assert_eq!(star(&multiple(&["render.ms_estimator=baseline"]).unwrap()), None);
+    assert_eq!(star(&multiple(&["render.estimator=baseline"]).unwrap()), None);
     let s = multiple(&[
-        "render.ms_estimator=star-directed",
-        "render.star_directed_fraction=0.4",
-        "render.star_directed_g=0.8",
+        "render.experimental.estimator=star-directed",
+        "render.experimental.star_directed_fraction=0.4",
+        "render.experimental.star_directed_g=0.8",
     ])
     .unwrap();
     assert_eq!(star(&s), Some(StarLobe { fraction: 0.4, g: 0.8 }));
     assert_eq!(
-        star(&multiple(&["render.ms_estimator=star-directed"]).unwrap()),
+        star(&multiple(&["render.experimental.estimator=star-directed"]).unwrap()),
         Some(StarLobe { fraction: 0.3, g: 0.9 })
     );
     // Not physical content: references are shared with the baseline.
     assert_eq!(s.reference_key(), multiple(&[]).unwrap().reference_key());
-    let e = multiple(&["render.ms_estimator=guide"]).unwrap_err().0;
+    let e = multiple(&["render.estimator=guide"]).unwrap_err().0;
     assert!(
         e.contains("guide") && e.contains("star-directed") && e.contains("twilight"),
         "{e}"
@@ -125,16 +130,16 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
         }),
         Integrator::Single(_) => panic!("single"),
     };
-    let small = "render.guide_resolution=[4, 6, 8, 3]";
+    let small = "render.guide.resolution=[4, 6, 8, 3]";
     let g = multiple(&[
-        "render.ms_estimator=guided",
-        "render.guide_fraction=0.6",
-        "render.guide_max_depth=5",
-        "render.guide_orders=2",
-        "render.guide_distance_fraction=0.25",
-        "render.guide_product_nee=false",
-        "render.guide_roulette=false",
-        "render.guide_fraction_broad=0.75",
+        "render.estimator=guided",
+        "render.guide.fraction=0.6",
+        "render.guide.max_depth=5",
+        "render.guide.orders=2",
+        "render.guide.distance_fraction=0.25",
+        "render.guide.product_nee=false",
+        "render.guide.roulette=false",
+        "render.guide.fraction_broad=0.75",
         small,
     ])
     .unwrap();
@@ -148,7 +153,7 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
         (guide(&g), star(&g)),
         (Some((0.6, 5, res, 2, 0.25, false, false, 0.75)), None)
     );
-    let t = multiple(&["render.ms_estimator=twilight", small]).unwrap();
+    let t = multiple(&["render.experimental.estimator=twilight", small]).unwrap();
     assert_eq!(
         (guide(&t), star(&t)),
         (
@@ -157,7 +162,10 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
             Some(StarLobe { fraction: 0.3, g: 0.9 })
         )
     );
-    assert_eq!(guide(&multiple(&["render.ms_estimator=star-directed"]).unwrap()), None);
+    assert_eq!(
+        guide(&multiple(&["render.experimental.estimator=star-directed"]).unwrap()),
+        None
+    );
     assert_eq!(g.reference_key(), multiple(&[]).unwrap().reference_key());
     // A rebuilt scene (another seed) shares the table instead of building it again.
     let same = |a: &Scene, b: &Scene| match (&a.integrator, &b.integrator) {
@@ -187,52 +195,68 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
     assert_eq!(two.world.lights().len(), 2);
     assert!(!same(&g, &two));
     for (set, key, allowed) in [
-        ("render.guide_fraction=1.0", "render.guide_fraction", "[0, 1)"),
+        ("render.guide.fraction=1.0", "render.guide.fraction", "[0, 1)"),
         (
-            "render.guide_fraction_broad=1.0",
-            "render.guide_fraction_broad",
+            "render.guide.fraction_broad=1.0",
+            "render.guide.fraction_broad",
             "[0, 1)",
         ),
         (
-            "render.guide_resolution=[1, 6, 8, 3]",
-            "render.guide_resolution",
+            "render.guide.resolution=[1, 6, 8, 3]",
+            "render.guide.resolution",
             "2–128",
         ),
         (
-            "render.guide_resolution=[4, 6, 7, 3]",
-            "render.guide_resolution",
+            "render.guide.resolution=[4, 6, 7, 3]",
+            "render.guide.resolution",
             "even",
         ),
         (
-            "render.guide_resolution=[4, 6, 8, 0]",
-            "render.guide_resolution",
+            "render.guide.resolution=[4, 6, 8, 0]",
+            "render.guide.resolution",
             "1–128",
         ),
-        ("render.guide_orders=0", "render.guide_orders", "1–4"),
-        ("render.guide_orders=5", "render.guide_orders", "1–4"),
+        ("render.guide.orders=0", "render.guide.orders", "1–4"),
+        ("render.guide.orders=5", "render.guide.orders", "1–4"),
         (
-            "render.guide_distance_fraction=1.0",
-            "render.guide_distance_fraction",
+            "render.guide.distance_fraction=1.0",
+            "render.guide.distance_fraction",
             "[0, 1)",
         ),
         (
-            "render.guide_distance_fraction=-0.1",
-            "render.guide_distance_fraction",
+            "render.guide.distance_fraction=-0.1",
+            "render.guide.distance_fraction",
             "[0, 1)",
         ),
     ] {
-        let e = multiple(&["render.ms_estimator=guided", set]).unwrap_err().0;
+        let e = multiple(&["render.estimator=guided", set]).unwrap_err().0;
         assert!(e.contains(key) && e.contains(allowed), "{set}: {e}");
     }
-    let e = multiple(&["render.ms_estimator=twilight", "render.guide_fraction=0.75", small])
-        .unwrap_err()
-        .0;
-    assert!(e.contains("render.guide_fraction") && e.contains("below 0.7"), "{e}");
+    let e = multiple(&[
+        "render.experimental.estimator=twilight",
+        "render.guide.fraction=0.75",
+        small,
+    ])
+    .unwrap_err()
+    .0;
+    assert!(e.contains("render.guide.fraction") && e.contains("below 0.7"), "{e}");
     for (set, key) in [
-        ("render.star_directed_fraction=1.0", "render.star_directed_fraction"),
-        ("render.star_directed_fraction=-0.1", "render.star_directed_fraction"),
-        ("render.star_directed_g=1.0", "render.star_directed_g"),
-        ("render.star_directed_g=-0.5", "render.star_directed_g"),
+        (
+            "render.experimental.star_directed_fraction=1.0",
+            "render.experimental.star_directed_fraction",
+        ),
+        (
+            "render.experimental.star_directed_fraction=-0.1",
+            "render.experimental.star_directed_fraction",
+        ),
+        (
+            "render.experimental.star_directed_g=1.0",
+            "render.experimental.star_directed_g",
+        ),
+        (
+            "render.experimental.star_directed_g=-0.5",
+            "render.experimental.star_directed_g",
+        ),
     ] {
         let e = multiple(&[set]).unwrap_err().0;
         assert!(e.contains(key) && e.contains("[0, 1)"), "{set}: {e}");
@@ -489,7 +513,7 @@ fn the_moon_is_placed_and_dimmed() {
     assert!(e.contains("light.0.elevation_deg and time.utc"), "{e}");
 }
 
-/// `render.ms_estimator = "auto"` (the default) is the guided estimator where the planet's
+/// `render.estimator = "auto"` (the default) is the guided estimator where the planet's
 /// shadow covers the camera's sky and the baseline where it does not: fig8's atmosphere by
 /// day, at sunset and 2° below the horizon gets the baseline, from 3.5° below the guided one
 /// (and far below, where only the twilight lights the sky); the night scenes, whose own light
@@ -498,7 +522,7 @@ fn the_moon_is_placed_and_dimmed() {
 /// is kept.
 #[test]
 fn auto_guides_where_the_shadow_covers_the_sky() {
-    use crate::integrator::MsEstimator::{Baseline, Guided};
+    use crate::integrator::Estimator::{Baseline, Guided};
     let estimator = |path: &str, o: &[&str]| {
         let o: Vec<String> = o.iter().map(|s| s.to_string()).collect();
         match Scene::load(Some(std::path::Path::new(path)), &o).unwrap().integrator {
@@ -506,6 +530,7 @@ fn auto_guides_where_the_shadow_covers_the_sky() {
             Integrator::Single(_) => panic!("single"),
         }
     };
+    let fig8 = Scene::load(Some(std::path::Path::new("scenes/fig8.toml")), &[]).unwrap();
     for (star, want) in [
         (30.0, Baseline),
         (0.0, Baseline),
@@ -515,23 +540,121 @@ fn auto_guides_where_the_shadow_covers_the_sky() {
         (-12.0, Guided),
         (-40.0, Guided),
     ] {
-        let e = format!("star.elevation_deg={star}");
-        assert_eq!(estimator("scenes/fig8.toml", &[&e]), want, "fig8 at {star}°");
+        let moved = fig8.edit(|d| d.star.elevation_deg = Some(star)).unwrap();
+        match moved.integrator {
+            Integrator::Multiple(m) => assert_eq!(m.estimator(), want, "fig8 at {star}°"),
+            Integrator::Single(_) => panic!("single"),
+        }
     }
     assert_eq!(estimator("scenes/night-dark.toml", &[]), Baseline);
     assert_eq!(estimator("scenes/night-moon.toml", &[]), Baseline);
     assert_eq!(estimator("scenes/night-dark.toml", &["star.elevation_deg=-12"]), Guided);
     assert_eq!(
-        estimator("scenes/twilight-moonrise.toml", &["render.ms_estimator=auto"]),
+        estimator("scenes/twilight-moonrise.toml", &["render.estimator=auto"]),
         Guided
     );
     assert_eq!(estimator("scenes/full-day.toml", &[]), Baseline);
-    assert_eq!(
-        estimator("scenes/full-day.toml", &["render.ms_estimator=guided"]),
-        Guided
+    assert_eq!(estimator("scenes/full-day.toml", &["render.estimator=guided"]), Guided);
+    assert_eq!(estimator("scenes/fig8.toml", &["render.estimator=baseline"]), Baseline);
+}
+
+/// The old key names are accepted, each with one warning naming the old and the new key, and
+/// give the scene of the new names; an old key beside its new one is an error.
+#[test]
+fn old_key_names_give_the_same_scene_with_a_warning() {
+    let old = [
+        "render.integrator=multiple",
+        "render.sampler=nds",
+        "render.mis=hero",
+        "render.pixel_sampler=independent",
+        "render.light_mis=false",
+        "render.ms_estimator=twilight",
+        "render.star_directed_fraction=0.2",
+        "render.star_directed_g=0.8",
+        "render.guide_fraction=0.5",
+        "render.guide_fraction_broad=0.8",
+        "render.guide_distance_fraction=0.6",
+        "render.guide_orders=2",
+        "render.guide_resolution=[4, 6, 8, 3]",
+        "render.guide_split=4",
+        "render.guide_roulette=false",
+        "render.guide_product_nee=false",
+        "render.guide_max_depth=7",
+    ];
+    let new = [
+        "render.integrator=multiple",
+        "render.distance=nds",
+        "render.experimental.hero_mis=hero",
+        "render.experimental.random_numbers=independent",
+        "render.experimental.light_mis=false",
+        "render.experimental.estimator=twilight",
+        "render.experimental.star_directed_fraction=0.2",
+        "render.experimental.star_directed_g=0.8",
+        "render.guide.fraction=0.5",
+        "render.guide.fraction_broad=0.8",
+        "render.guide.distance_fraction=0.6",
+        "render.guide.orders=2",
+        "render.guide.resolution=[4, 6, 8, 3]",
+        "render.guide.split=4",
+        "render.guide.roulette=false",
+        "render.guide.product_nee=false",
+        "render.guide.max_depth=7",
+    ];
+    let strings = |a: &[&str]| a.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let a = Scene::load(None, &strings(&old)).unwrap();
+    let b = Scene::load(None, &strings(&new)).unwrap();
+    assert_eq!(a.to_toml(), b.to_toml());
+    assert_eq!(a.integrator, b.integrator);
+    assert_eq!(a.render, b.render);
+    assert!(b.warnings().is_empty(), "{:?}", b.warnings());
+    let w = a.warnings();
+    assert_eq!(w.len(), old.len() - 1, "{w:?}");
+    assert!(
+        w.contains(&"render.sampler is deprecated; use render.distance".to_string()),
+        "{w:?}"
     );
-    assert_eq!(
-        estimator("scenes/fig8.toml", &["render.ms_estimator=baseline"]),
-        Baseline
+    assert!(
+        w.contains(&"render.ms_estimator is deprecated; use render.experimental.estimator".to_string()),
+        "{w:?}"
     );
+    // The same in a file's text, and the old `ms_estimator` choosing a user estimator again.
+    let text = DEFAULT_SCENE.replace("distance = \"shadow-aware\"", "sampler = \"nds\"");
+    assert_ne!(text, DEFAULT_SCENE);
+    let f = Scene::from_str("old.toml", &text, &[]).unwrap();
+    assert_eq!(f.integrator.sampler(), DistanceSamplerKind::Nds);
+    assert_eq!(
+        f.warnings(),
+        vec!["render.sampler is deprecated; use render.distance".to_string()]
+    );
+    let back = a.with_changes(&[], &["render.ms_estimator=baseline".into()]).unwrap();
+    match &back.integrator {
+        Integrator::Multiple(m) => assert_eq!(m.estimator(), crate::integrator::Estimator::Baseline),
+        Integrator::Single(_) => panic!("single"),
+    }
+    let both = DEFAULT_SCENE.replace("[render]\n", "[render]\nsampler = \"nds\"\n");
+    let e = Scene::from_str("both.toml", &both, &[]).unwrap_err().0;
+    assert!(e.contains("render.sampler and render.distance"), "{e}");
+}
+
+/// The radiance guide is keyed on what its table depends on: another camera, another star
+/// direction or other sampling settings share it; another ground albedo does not.
+#[test]
+fn the_guide_key_ignores_the_camera_and_the_star_direction() {
+    let base = Scene::load(Some(std::path::Path::new("scenes/twilight-12.toml")), &[]).unwrap();
+    let key = |s: &Scene| guide_key(&s.world);
+    let moved = base
+        .edit(|d| {
+            d.star.elevation_deg = Some(-9.0);
+            d.star.azimuth_deg = Some(40.0);
+            d.camera.altitude_m = 500.0;
+            d.render.spp = 3;
+        })
+        .unwrap();
+    assert_eq!(key(&base), key(&moved));
+    let albedo = base.edit(|d| d.planet.ground_albedo = Some(0.1)).unwrap();
+    assert_ne!(key(&base), key(&albedo));
+    let unit = base
+        .edit(|d| d.star.irradiance = crate::light::Irradiance::Unit)
+        .unwrap();
+    assert_ne!(key(&base), key(&unit));
 }

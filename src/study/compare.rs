@@ -13,7 +13,7 @@ use crate::distance::DistanceSamplerKind;
 use crate::film::Film;
 use crate::film::exr_io::write_exr;
 use crate::film::tonemap::{exposure, to_srgb8};
-use crate::integrator::MsEstimator;
+use crate::integrator::EstimatorChoice;
 use crate::render::render_samples;
 use crate::scene::Scene;
 use base64::Engine;
@@ -46,7 +46,7 @@ pub struct CompareEntry {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Technique {
     Sampler(DistanceSamplerKind),
-    Estimator(MsEstimator),
+    Estimator(EstimatorChoice),
     Variant { name: String, overrides: Vec<String> },
 }
 
@@ -64,7 +64,7 @@ impl Technique {
     pub fn parse_variant(spec: &str, scene: &Scene) -> Result<Technique, String> {
         let Some((name, sets)) = spec.split_once(':') else {
             return Err(format!(
-                "--variant: {spec:?} must be NAME:KEY=VALUE[;KEY=VALUE…], e.g. df97:render.guide_distance_fraction=0.97"
+                "--variant: {spec:?} must be NAME:KEY=VALUE[;KEY=VALUE…], e.g. df97:render.guide.distance_fraction=0.97"
             ));
         };
         let name = name.trim();
@@ -97,7 +97,7 @@ impl Technique {
         let s = match self {
             Technique::Sampler(k) => scene.with_sampler(*k),
             Technique::Estimator(e) => scene
-                .with_changes(&[], &[format!("render.ms_estimator={}", e.name())])
+                .edit(|d| d.render.set_estimator(*e))
                 .expect("a valid scene stays valid with another estimator"),
             Technique::Variant { overrides, .. } => scene
                 .with_changes(&[], overrides)
