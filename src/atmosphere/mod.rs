@@ -13,6 +13,7 @@ pub mod coefficient;
 pub mod column_table;
 pub mod density;
 pub mod emission;
+pub mod models;
 
 pub use coefficient::SpectralCoefficient;
 pub use density::DensityProfile;

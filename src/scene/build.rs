@@ -99,7 +99,7 @@ fn build_atmosphere(file: &SceneFile, source: &str) -> Result<Atmosphere, SceneE
     let err = |e: String| SceneError(format!("{source}: {e}"));
     let r = file.planet.radius_m;
     let mut constituents = match file.atmosphere.preset {
-        Some(Preset::Full) => preset::full_constituents(&file.atmosphere),
+        Some(Preset::Full) => preset::preset_constituents(&file.atmosphere),
         None => Vec::new(),
     };
     let top_radius = r + file.top_altitude_m();

@@ -74,13 +74,8 @@ fn pixel_sampler_reaches_the_render_and_is_validated() {
     let e = Scene::load(None, &["render.experimental.random_numbers=halton".into()])
         .unwrap_err()
         .0;
-    assert!(
-        e.contains("render.experimental.random_numbers")
-            && e.contains("halton")
-            && e.contains("sobol")
-            && e.contains("independent"),
-        "{e}"
-    );
+    let wanted = ["render.experimental.random_numbers", "halton", "sobol", "independent"];
+    assert!(wanted.iter().all(|w| e.contains(w)), "{e}");
 }
 
 #[test]
@@ -167,6 +162,19 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
         None
     );
     assert_eq!(g.reference_key(), multiple(&[]).unwrap().reference_key());
+}
+
+/// A guided scene rebuilt alike shares its radiance guide's table; another world gets its own;
+/// the guide's and the lobe's settings are range-checked.
+#[test]
+fn guide_tables_are_shared_alike_and_settings_checked() {
+    let multiple = |extra: &[&str]| {
+        let mut o = vec!["render.integrator=multiple".to_string()];
+        o.extend(extra.iter().map(|s| s.to_string()));
+        Scene::load(None, &o)
+    };
+    let small = "render.guide.resolution=[4, 6, 8, 3]";
+    let g = multiple(&["render.estimator=guided", small]).unwrap();
     // A rebuilt scene (another seed) shares the table instead of building it again.
     let same = |a: &Scene, b: &Scene| match (&a.integrator, &b.integrator) {
         (Integrator::Multiple(x), Integrator::Multiple(y)) => {
@@ -179,18 +187,23 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
     // another set of lights gets its own (a table of another world would mislead the
     // sampling, and one with fewer lights than the world would be indexed past its end).
     let moved = g
-        .with_changes(&[], &["star.elevation_deg=-9".into(), "camera.type=\"fisheye\"".into()])
+        .edit(|d| {
+            d.star.elevation_deg = Some(-9.0);
+            d.camera.kind = CameraKind::Fisheye;
+        })
         .unwrap();
     assert!(same(&g, &moved));
-    let hazier = g
-        .with_changes(&[], &["atmosphere.top_altitude_m=80000".into()])
-        .unwrap();
+    let hazier = g.edit(|d| d.atmosphere.top_altitude_m = Some(80_000.0)).unwrap();
     assert!(!same(&g, &hazier));
     let two = g
-        .with_changes(
-            &[],
-            &["light=[{ kind = \"moon\", elevation_deg = 30.0, azimuth_deg = 180.0 }]".into()],
-        )
+        .edit(|d| {
+            d.light = vec![LightSection {
+                kind: LightKind::Moon,
+                elevation_deg: Some(30.0),
+                azimuth_deg: Some(180.0),
+                ..Default::default()
+            }]
+        })
         .unwrap();
     assert_eq!(two.world.lights().len(), 2);
     assert!(!same(&g, &two));

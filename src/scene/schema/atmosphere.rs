@@ -12,7 +12,7 @@ pub struct AtmosphereSection {
     /// Altitude of the top of the atmosphere (m). Default: 100 km, or 2000 km with the full preset.
     #[serde(default)]
     pub top_altitude_m: Option<f64>,
-    /// `"full"`: the paper's full model (see `scene::preset`); its constituents come first and
+    /// `"full"`: the paper's full model (see `atmosphere::models`); its constituents come first and
     /// any `[[atmosphere.constituent]]` tables are added to them.
     #[serde(default)]
     pub preset: Option<Preset>,

@@ -97,7 +97,7 @@ pub struct LightSection {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct NightSection {
-    /// Add the airglow layers (`crate::scene::preset::airglow_constituents`). Default false.
+    /// Add the airglow layers (`crate::atmosphere::models::airglow_constituents`). Default false.
     #[serde(default)]
     pub airglow: bool,
     /// Multiplies every airglow intensity (0 … 100; airglow varies by a factor 2 with the
@@ -108,7 +108,7 @@ pub struct NightSection {
     #[serde(default)]
     pub background: bool,
     /// Their V-band surface brightness above the atmosphere (mag/arcsec², 15 … 30). Default
-    /// [`crate::scene::preset::BACKGROUND_V_MAG_ARCSEC2`].
+    /// [`crate::atmosphere::models::BACKGROUND_V_MAG_ARCSEC2`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub background_v_mag_arcsec2: Option<f64>,
 }
