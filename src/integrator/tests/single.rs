@@ -114,20 +114,20 @@ fn estimator_std(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
 /// shadow, where they are dark, and 25.6 million samples leave 4σ at 3.5 % of the value.
 type Config = (&'static str, fn(&mut SceneFile), bool, &'static [usize]);
 const CONFIGS: [Config; 6] = [
-    ("free-flight", |d| d.render.sampler = FreeFlight, false, &[]),
-    ("nds", |d| d.render.sampler = Nds, false, &[]),
-    ("shadow-aware", |d| d.render.sampler = ShadowAware, true, &[]),
+    ("free-flight", |d| d.render.distance = FreeFlight, false, &[]),
+    ("nds", |d| d.render.distance = Nds, false, &[]),
+    ("shadow-aware", |d| d.render.distance = ShadowAware, true, &[]),
     (
         "shadow-aware-product",
-        |d| d.render.sampler = ShadowAwareProduct,
+        |d| d.render.distance = ShadowAwareProduct,
         true,
         &[],
     ),
     (
         "shadow-aware, hero pdf",
         |d| {
-            d.render.sampler = ShadowAware;
-            d.render.mis = HeroMis::Hero;
+            d.render.distance = ShadowAware;
+            d.render.experimental.hero_mis = HeroMis::Hero;
         },
         true,
         &[],
@@ -136,7 +136,7 @@ const CONFIGS: [Config; 6] = [
     (
         "shadow-aware, conservative cylinder",
         |d| {
-            d.render.sampler = ShadowAware;
+            d.render.distance = ShadowAware;
             d.planet.lowest_elevation_m = -8848.0;
         },
         true,
@@ -253,7 +253,7 @@ fn fine_product_is_unbiased_on_the_full_model() {
     for (li, &(star_el, alt, el, az)) in lines.iter().enumerate() {
         let s = line_scene(star_el, alt, |d| {
             d.atmosphere.preset = Some(Preset::Full);
-            d.render.sampler = ShadowAwareProduct;
+            d.render.distance = ShadowAwareProduct;
         });
         let ray = line_ray(&s, el, az);
         let reference = WL.map(|l| reference_single(&s.world, &ray, l, DiskRule::default()));
@@ -296,11 +296,11 @@ fn shadow_aware_beats_nds_at_dusk() {
             continue;
         }
         let nds = line_scene(star_el, alt, |d| {
-            d.render.sampler = Nds;
+            d.render.distance = Nds;
             d.star.angular_radius_deg = 1e-6;
         });
         let sa = line_scene(star_el, alt, |d| {
-            d.render.sampler = ShadowAware;
+            d.render.distance = ShadowAware;
             d.star.angular_radius_deg = 1e-6;
         });
         let ray = line_ray(&nds, el, az);
@@ -321,7 +321,7 @@ fn shadow_aware_beats_nds_at_dusk() {
     // Monte Carlo agrees with the quadrature variance for shadow-aware on line 4.
     let (star_el, alt, el, az) = LINES[4];
     let sa = line_scene(star_el, alt, |d| {
-        d.render.sampler = ShadowAware;
+        d.render.distance = ShadowAware;
         d.star.angular_radius_deg = 1e-6;
     });
     let ray = line_ray(&sa, el, az);
@@ -344,8 +344,8 @@ fn day_lines_see_no_shadow_gain() {
     use crate::distance::shadow::shadow_interval;
     use crate::math::cylinder::{CylinderHit, intersect_cylinder};
     for &(star_el, alt, el, az) in LINES.iter().filter(|l| l.0 > 0.0) {
-        let nds = line_scene(star_el, alt, |d| d.render.sampler = Nds);
-        let sa = line_scene(star_el, alt, |d| d.render.sampler = ShadowAware);
+        let nds = line_scene(star_el, alt, |d| d.render.distance = Nds);
+        let sa = line_scene(star_el, alt, |d| d.render.distance = ShadowAware);
         let ray = line_ray(&nds, el, az);
         let axis = sa.star().direction();
         let radius = sa.world.shadow_radius();
@@ -388,7 +388,7 @@ fn day_lines_see_no_shadow_gain() {
 /// whole interval on the same ray.
 #[test]
 fn fully_shadowed_rays_cost_nothing_and_return_zero() {
-    let s = line_scene(-12.0, 10_000.0, |d| d.render.sampler = ShadowAware);
+    let s = line_scene(-12.0, 10_000.0, |d| d.render.distance = ShadowAware);
     let ray = line_ray(&s, -30.0, 180.0);
     let ps = PathSpectra::new(&s.world, SampledWavelengths::monochromatic(550.0));
     let iv = s.world.interval(&ray).expect("in the atmosphere");

@@ -21,7 +21,7 @@ mod random_geometry {
             let s = Scene::load(None, &[]).and_then(|s| s.edit(|d| {
                 d.camera.altitude_m = alt;
                 d.star.elevation_deg = Some(star);
-                d.render.sampler = crate::distance::DistanceSamplerKind::ALL[kind];
+                d.render.distance = crate::distance::DistanceSamplerKind::ALL[kind];
                 d.render.max_depth = 8;
                 if full {
                     d.atmosphere.preset = Some(crate::scene::Preset::Full);
