@@ -1,6 +1,8 @@
 //! Command-line interface of the binary: `dusk render`, `dusk probe` (and the study commands).
 //! The library does not depend on it (nor on clap).
 
+pub mod progress;
+
 use clap::{Args, Parser, Subcommand};
 use dusk::distance::DistanceSamplerKind;
 use dusk::integrator::{IntegratorKind, MsEstimator};

@@ -9,8 +9,8 @@
 //! [`phase`] (phase functions), [`atmosphere`] (analytic optical depth and its inverse),
 //! [`light`] and [`ground`] (behind enum interfaces), [`world`] (atmosphere, ground and
 //! lights), [`distance`] (the distance samplers), [`integrator`], [`camera`], [`film`],
-//! [`render`], [`probe`] and [`study`] on top, and [`scene`], which parses the TOML scenes and
-//! builds the runtime objects (with [`astro`], the Sun's position from a date, time and
+//! [`render`] (reporting through [`progress`]), [`probe`], [`photometry`], [`twilight`] and
+//! [`study`] on top, and [`scene`], which parses the TOML scenes and builds the runtime objects (with [`astro`], the Sun's position from a date, time and
 //! place). The command line lives in the binary, not here. SI units throughout; wavelengths in nm.
 
 // Comparisons like `!(x > 0.0)` are deliberate: they reject NaN along with the out-of-range
@@ -41,6 +41,7 @@ pub mod output;
 pub mod phase;
 pub mod photometry;
 pub mod probe;
+pub mod progress;
 pub mod render;
 pub mod sampling;
 pub mod scene;
@@ -48,33 +49,3 @@ pub mod spectral;
 pub mod study;
 pub mod twilight;
 pub mod world;
-
-/// An error for the command line: a message and the exit status (2 for bad input, 1 for a
-/// failure while working).
-#[derive(Debug)]
-pub struct CliError {
-    pub message: String,
-    pub code: u8,
-}
-
-impl CliError {
-    /// Bad input: exit status 2.
-    pub fn input(message: String) -> Self {
-        CliError { message, code: 2 }
-    }
-    /// A failure while working (I/O): exit status 1.
-    pub fn failure(message: String) -> Self {
-        CliError { message, code: 1 }
-    }
-}
-
-/// Sets the worker thread count of the global pool (once per process).
-pub fn set_threads(n: usize) -> Result<(), CliError> {
-    if n == 0 {
-        return Err(CliError::input("--threads 0: must be at least 1".to_string()));
-    }
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(n)
-        .build_global()
-        .map_err(|e| CliError::failure(format!("cannot start {n} threads: {e}")))
-}

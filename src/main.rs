@@ -11,12 +11,52 @@ use cli::{
 use dusk::film::Film;
 use dusk::film::sums::decomposition;
 use dusk::output::check_writable;
+use dusk::progress::Progress;
 use dusk::render::parts::{describe_ranges, part_range, render_part, write_part};
-use dusk::render::{multiply_scattered_share, output_paths, progress_len, render, write_images};
+use dusk::render::{multiply_scattered_share, output_paths, render, write_images};
 use dusk::scene::Scene;
-use indicatif::{ProgressBar, ProgressStyle};
 use std::process::ExitCode;
 use std::time::Instant;
+
+/// An error of a command: a message and the exit status (2 for bad input, 1 for a failure
+/// while working, 128 + the signal when interrupted).
+#[derive(Debug)]
+pub struct CliError {
+    pub message: String,
+    pub code: u8,
+}
+
+impl CliError {
+    /// Bad input: exit status 2.
+    pub fn input(message: String) -> Self {
+        CliError { message, code: 2 }
+    }
+    /// A failure while working (I/O): exit status 1.
+    pub fn failure(message: String) -> Self {
+        CliError { message, code: 1 }
+    }
+}
+
+impl From<dusk::render::parts::MergeError> for CliError {
+    fn from(e: dusk::render::parts::MergeError) -> Self {
+        use dusk::render::parts::MergeError;
+        match e {
+            MergeError::Input(m) => CliError::input(m),
+            MergeError::Failure(m) => CliError::failure(m),
+        }
+    }
+}
+
+/// Sets the worker thread count of the global pool (once per process).
+fn set_threads(n: usize) -> Result<(), CliError> {
+    if n == 0 {
+        return Err(CliError::input("--threads 0: must be at least 1".to_string()));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build_global()
+        .map_err(|e| CliError::failure(format!("cannot start {n} threads: {e}")))
+}
 
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
@@ -95,10 +135,10 @@ fn install_signal_handler() {
 }
 
 /// `--out PATH` must name a file (without extension), not a directory.
-fn check_out(out: &std::path::Path) -> Result<(), dusk::CliError> {
+fn check_out(out: &std::path::Path) -> Result<(), CliError> {
     let s = out.to_string_lossy();
     if s.is_empty() || s.ends_with('/') || out.is_dir() || out.file_name().is_none() {
-        return Err(dusk::CliError::input(format!(
+        return Err(CliError::input(format!(
             "--out {s}: names a directory; give a file path without extension, e.g. {}dusk",
             if s.ends_with('/') || s.is_empty() {
                 s.to_string()
@@ -117,19 +157,19 @@ fn warn(scene: &Scene) {
     }
 }
 
-fn load(args: &SceneArgs) -> Result<Scene, dusk::CliError> {
+fn load(args: &SceneArgs) -> Result<Scene, CliError> {
     if let Some(t) = args.threads {
-        dusk::set_threads(t)?;
+        set_threads(t)?;
     }
-    let scene = Scene::load(args.scene.as_deref(), &args.overrides()).map_err(|e| dusk::CliError::input(e.0))?;
+    let scene = Scene::load(args.scene.as_deref(), &args.overrides()).map_err(|e| CliError::input(e.0))?;
     warn(&scene);
     Ok(scene)
 }
 
 /// The `dusk render` command.
-fn run_render(a: RenderArgs) -> Result<(), dusk::CliError> {
+fn run_render(a: RenderArgs) -> Result<(), CliError> {
     if let Some(t) = a.scene.threads {
-        dusk::set_threads(t)?;
+        set_threads(t)?;
     }
     let mut overrides = a.scene.overrides();
     if let Some(s) = a.spp {
@@ -144,23 +184,23 @@ fn run_render(a: RenderArgs) -> Result<(), dusk::CliError> {
     if let Some(out) = &a.out {
         check_out(out)?;
     }
-    let scene = Scene::load(a.scene.scene.as_deref(), &overrides).map_err(|e| dusk::CliError::input(e.0))?;
+    let scene = Scene::load(a.scene.scene.as_deref(), &overrides).map_err(|e| CliError::input(e.0))?;
     warn(&scene);
     let spp = scene.render.spp;
 
     // A part: which samples, checked before any work.
     let range = match (a.part, a.samples_from, a.samples_to) {
-        (Some((i, n)), _, _) => Some(part_range(spp, i, n).map_err(dusk::CliError::input)?),
+        (Some((i, n)), _, _) => Some(part_range(spp, i, n).map_err(CliError::input)?),
         (None, None, None) => None,
         (None, from, to) => {
             let (from, to) = (from.unwrap_or(0), to.unwrap_or(spp));
             if to > spp {
-                return Err(dusk::CliError::input(format!(
+                return Err(CliError::input(format!(
                     "--samples-to {to}: must not exceed the render's spp, {spp} (render.spp, --spp)"
                 )));
             }
             if from >= to {
-                return Err(dusk::CliError::input(format!(
+                return Err(CliError::input(format!(
                     "--samples-from {from} --samples-to {to}: the range is empty (allowed: 0 ≤ A < B ≤ {spp})"
                 )));
             }
@@ -172,26 +212,25 @@ fn run_render(a: RenderArgs) -> Result<(), dusk::CliError> {
     }
     let out = a.out.unwrap_or_else(|| "dusk".into());
     let (exr, png) = output_paths(&out);
-    check_writable(&exr).map_err(dusk::CliError::input)?;
-    check_writable(&png).map_err(dusk::CliError::input)?;
+    check_writable(&exr).map_err(CliError::input)?;
+    check_writable(&png).map_err(CliError::input)?;
 
     let (w, h) = scene.camera.resolution();
     let start = Instant::now();
     // The radiance guide is built before the first pass, so that a signal during its build
     // stops at once (it keeps no work) instead of waiting for a whole first pass.
     scene.prepare();
-    let bar = progress_bar(w, h);
+    let shown = cli::progress::Shown::on_stderr();
     // Ctrl-C from here on keeps the passes done (a second one stops at once).
     dusk::interrupt::set_keeps_work(true);
-    let film = render(&scene, Some(&bar));
+    let film = render(&scene, Some(&shown));
     let seconds = start.elapsed().as_secs_f64();
-    bar.finish_and_clear();
     let done = film.sums.samples() as u32;
     if done < spp {
         let sig = dusk::interrupt::requested().unwrap_or(2);
         let name = dusk::interrupt::signal_name(sig);
         if done == 0 {
-            return Err(dusk::CliError {
+            return Err(CliError {
                 message: format!("{name}: interrupted before the first sample pass was done; no output written"),
                 code: (128 + sig) as u8,
             });
@@ -200,9 +239,8 @@ fn run_render(a: RenderArgs) -> Result<(), dusk::CliError> {
         let partial = scene.with_seed_and_spp(scene.render.seed, done);
         let mut meta = dusk::render::image_metadata(&partial, seconds);
         meta.push(("interrupted", format!("{name} after {done} of {spp} spp")));
-        dusk::render::write_images_with(&film, &out, &meta, scene.render.exposure_ev)
-            .map_err(dusk::CliError::failure)?;
-        return Err(dusk::CliError {
+        dusk::render::write_images_with(&film, &out, &meta, scene.render.exposure_ev).map_err(CliError::failure)?;
+        return Err(CliError {
             message: format!(
                 "{name}: interrupted after {done} of {spp} spp ({seconds:.2} s); wrote {} and {} with the {done} spp done",
                 exr.display(),
@@ -211,9 +249,9 @@ fn run_render(a: RenderArgs) -> Result<(), dusk::CliError> {
             code: (128 + sig) as u8,
         });
     }
-    write_images(&scene, &film, &out, seconds).map_err(dusk::CliError::failure)?;
+    write_images(&scene, &film, &out, seconds).map_err(CliError::failure)?;
     if let Some(sig) = dusk::interrupt::requested() {
-        return Err(dusk::CliError {
+        return Err(CliError {
             message: format!(
                 "{}: the render was complete; wrote {} and {}",
                 dusk::interrupt::signal_name(sig),
@@ -242,46 +280,35 @@ fn run_render(a: RenderArgs) -> Result<(), dusk::CliError> {
     Ok(())
 }
 
-/// The render's progress bar (rows).
-fn progress_bar(w: u32, h: u32) -> ProgressBar {
-    let bar = ProgressBar::new(progress_len(w, h));
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} rows, {elapsed} elapsed, {eta} left")
-            .expect("valid template"),
-    );
-    bar
-}
-
 /// `dusk render --part I/N` (or a sample range): the samples `[first, end)` into a partial EXR.
 fn run_render_part(
     scene: &Scene,
     out: Option<std::path::PathBuf>,
     part: Option<(u32, u32)>,
     (first, end): (u32, u32),
-) -> Result<(), dusk::CliError> {
+) -> Result<(), CliError> {
     let out = out.unwrap_or_else(|| match part {
         Some((i, n)) => format!("dusk-part-{i}-of-{n}").into(),
         None => format!("dusk-samples-{first}-{end}").into(),
     });
     check_out(&out)?;
     let (exr, _) = output_paths(&out);
-    check_writable(&exr).map_err(dusk::CliError::input)?;
+    check_writable(&exr).map_err(CliError::input)?;
     let (w, h) = scene.camera.resolution();
     let nodes = decomposition(first as u64, end as u64).len() as u64;
     let per_pixel = Film::bytes_per_pixel_with_nodes(scene.integrator.has_layers(), nodes);
     if (w as u64 * h as u64).saturating_mul(per_pixel) > dusk::film::FILM_MEMORY_BUDGET {
-        return Err(dusk::CliError::input(format!(
+        return Err(CliError::input(format!(
             "samples {first}..{end} of a {w}x{h} image: the part's sums ({nodes} tree nodes) would exceed the \
              {} GiB film budget; choose part boundaries at multiples of a larger power of two",
             dusk::film::FILM_MEMORY_BUDGET >> 30
         )));
     }
-    let bar = progress_bar(w, h);
+    let shown = cli::progress::Shown::on_stderr();
     let start = Instant::now();
-    let film = render_part(scene, first, end, Some(&bar));
+    let film = render_part(scene, first, end, Some(&shown));
     let seconds = start.elapsed().as_secs_f64();
-    bar.finish_and_clear();
-    write_part(scene, &film, &exr, (first, end), part, seconds).map_err(dusk::CliError::failure)?;
+    write_part(scene, &film, &exr, (first, end), part, seconds).map_err(CliError::failure)?;
     let label = part.map_or(String::new(), |(i, n)| format!(", part {i}/{n}"));
     println!(
         "rendered {} ({w}x{h}, samples {first}..{end} of {} spp{label}) in {seconds:.2} s; wrote the partial {} \
@@ -294,9 +321,9 @@ fn run_render_part(
 }
 
 /// `dusk merge PARTS… --out PATH`.
-fn run_merge(a: MergeArgs) -> Result<(), dusk::CliError> {
+fn run_merge(a: MergeArgs) -> Result<(), CliError> {
     if let Some(t) = a.threads {
-        dusk::set_threads(t)?;
+        set_threads(t)?;
     }
     check_out(&a.out)?;
     let r = dusk::render::parts::merge(&a.parts, &a.out, a.allow_partial)?;
@@ -324,22 +351,22 @@ fn run_merge(a: MergeArgs) -> Result<(), dusk::CliError> {
     Ok(())
 }
 
-fn run_probe(a: ProbeArgs) -> Result<(), dusk::CliError> {
+fn run_probe(a: ProbeArgs) -> Result<(), CliError> {
     let scene = load(&a.scene)?;
     let wavelength = a.wavelength.or(scene.render.wavelength_nm).unwrap_or(550.0);
     if !(360.0..=830.0).contains(&wavelength) {
-        return Err(dusk::CliError::input(format!(
+        return Err(CliError::input(format!(
             "--wavelength {wavelength}: must be between 360 and 830 nm"
         )));
     }
     if !a.azimuth.is_finite() {
-        return Err(dusk::CliError::input(format!(
+        return Err(CliError::input(format!(
             "--azimuth {}: must be a finite number of degrees",
             a.azimuth
         )));
     }
     if !(-90.0..=90.0).contains(&a.elevation) {
-        return Err(dusk::CliError::input(format!(
+        return Err(CliError::input(format!(
             "--elevation {}: must be between -90 and 90 degrees",
             a.elevation
         )));
@@ -373,8 +400,8 @@ fn run_probe(a: ProbeArgs) -> Result<(), dusk::CliError> {
 }
 
 /// The study's scene at its requested size, and its samplers.
-fn study_setup(s: &StudyArgs) -> Result<(Scene, Vec<dusk::distance::DistanceSamplerKind>), dusk::CliError> {
-    let samplers = dusk::study::parse_samplers(&s.samplers).map_err(dusk::CliError::input)?;
+fn study_setup(s: &StudyArgs) -> Result<(Scene, Vec<dusk::distance::DistanceSamplerKind>), CliError> {
+    let samplers = dusk::study::parse_samplers(&s.samplers).map_err(CliError::input)?;
     let mut a = s.scene.clone();
     if let Some(w) = s.width {
         a.set.push(format!("camera.width={w}"));
@@ -385,23 +412,23 @@ fn study_setup(s: &StudyArgs) -> Result<(Scene, Vec<dusk::distance::DistanceSamp
     let scene = load(&a)?;
     // Everything about the inputs and the output directory is checked before any work.
     if let Some(r) = &s.reference {
-        dusk::study::reference_image::read_reference(&scene, r).map_err(dusk::CliError::input)?;
+        dusk::study::reference_image::read_reference(&scene, r).map_err(CliError::input)?;
     }
     Ok((scene, samplers))
 }
 
 /// Creates the study's output directory and checks that files can be written into it.
-fn prepare_dir(dir: &std::path::Path) -> Result<(), dusk::CliError> {
+fn prepare_dir(dir: &std::path::Path) -> Result<(), CliError> {
     std::fs::create_dir_all(dir)
-        .map_err(|e| dusk::CliError::input(format!("--out {}: cannot create the directory: {e}", dir.display())))?;
-    check_writable(&dir.join("summary.json")).map_err(dusk::CliError::input)
+        .map_err(|e| CliError::input(format!("--out {}: cannot create the directory: {e}", dir.display())))?;
+    check_writable(&dir.join("summary.json")).map_err(CliError::input)
 }
 
-fn run_converge(a: ConvergeArgs) -> Result<(), dusk::CliError> {
+fn run_converge(a: ConvergeArgs) -> Result<(), CliError> {
     let (scene, samplers) = study_setup(&a.study)?;
     prepare_dir(&a.out)?;
     let s = dusk::study::converge::converge(&scene, &samplers, a.max_spp, &a.out, a.study.reference.as_deref())
-        .map_err(dusk::CliError::failure)?;
+        .map_err(CliError::failure)?;
     println!(
         "convergence study of {} ({}x{}), baseline {}, target MAE {:.4e}",
         s.scene, s.width, s.height, s.baseline, s.target_mae
@@ -431,21 +458,21 @@ fn run_converge(a: ConvergeArgs) -> Result<(), dusk::CliError> {
     Ok(())
 }
 
-fn run_compare(a: CompareArgs) -> Result<(), dusk::CliError> {
+fn run_compare(a: CompareArgs) -> Result<(), CliError> {
     use dusk::study::compare::Technique;
     let (scene, samplers) = study_setup(&a.study)?;
     let mut techniques: Vec<Technique> = match &a.estimators {
         None => samplers.into_iter().map(Technique::Sampler).collect(),
         Some(list) => {
             if scene.integrator.kind() != dusk::integrator::IntegratorKind::Multiple {
-                return Err(dusk::CliError::input(
+                return Err(CliError::input(
                     "--estimators: the scene's render.integrator must be multiple".to_string(),
                 ));
             }
             let mut out = Vec::new();
             for name in list.split(',').map(str::trim) {
                 let e = dusk::integrator::MsEstimator::parse(name)
-                    .map_err(|e| dusk::CliError::input(format!("--estimators: {e}")))?;
+                    .map_err(|e| CliError::input(format!("--estimators: {e}")))?;
                 if !out.contains(&Technique::Estimator(e)) {
                     out.push(Technique::Estimator(e));
                 }
@@ -454,9 +481,9 @@ fn run_compare(a: CompareArgs) -> Result<(), dusk::CliError> {
         }
     };
     for spec in &a.variant {
-        let v = Technique::parse_variant(spec, &scene).map_err(dusk::CliError::input)?;
+        let v = Technique::parse_variant(spec, &scene).map_err(CliError::input)?;
         if techniques.iter().any(|t| t.name() == v.name()) {
-            return Err(dusk::CliError::input(format!(
+            return Err(CliError::input(format!(
                 "--variant: the name {:?} is taken by another technique of this comparison",
                 v.name()
             )));
@@ -465,7 +492,7 @@ fn run_compare(a: CompareArgs) -> Result<(), dusk::CliError> {
     }
     prepare_dir(&a.out)?;
     let entries = dusk::study::compare::compare(&scene, &techniques, a.seconds, &a.out, a.study.reference.as_deref())
-        .map_err(dusk::CliError::failure)?;
+        .map_err(CliError::failure)?;
     for e in &entries {
         println!(
             "{:<14} {:>6} spp in {:>6.2} s: MAE {:.4e}, RMSE {:.4e}, firefly share {:.3} (of the error {:.3}; worst pixels' share of the relative error {:.3})",
@@ -486,9 +513,9 @@ fn run_compare(a: CompareArgs) -> Result<(), dusk::CliError> {
     Ok(())
 }
 
-fn run_tonemap(a: TonemapArgs) -> Result<(), dusk::CliError> {
+fn run_tonemap(a: TonemapArgs) -> Result<(), CliError> {
     if !a.exposure_ev.is_finite() {
-        return Err(dusk::CliError::input(format!(
+        return Err(CliError::input(format!(
             "--exposure-ev {}: must be a finite number",
             a.exposure_ev
         )));
@@ -497,25 +524,25 @@ fn run_tonemap(a: TonemapArgs) -> Result<(), dusk::CliError> {
     // tonemap writes a PNG: never over its input, nor under an EXR's name.
     let same = out == a.input || matches!((out.canonicalize(), a.input.canonicalize()), (Ok(x), Ok(y)) if x == y);
     if same || out.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
-        return Err(dusk::CliError::input(format!(
+        return Err(CliError::input(format!(
             "--out {}: tonemap writes a PNG; name a .png file other than the input {}",
             out.display(),
             a.input.display()
         )));
     }
-    check_writable(&out).map_err(dusk::CliError::input)?;
+    check_writable(&out).map_err(CliError::input)?;
     if let Some(l) = a.mid_grey
         && !(l > 0.0 && l.is_finite())
     {
-        return Err(dusk::CliError::input(format!(
+        return Err(CliError::input(format!(
             "--mid-grey {l}: must be a positive luminance in cd/m²"
         )));
     }
-    let (w, h, rgb) = dusk::film::exr_io::read_exr_rgb(&a.input).map_err(dusk::CliError::input)?;
+    let (w, h, rgb) = dusk::film::exr_io::read_exr_rgb(&a.input).map_err(CliError::input)?;
     use dusk::film::tonemap::{auto_exposure, exposure_for_mid_grey, write_png_at_exposure};
     let base = a.mid_grey.map_or_else(|| auto_exposure(&rgb), exposure_for_mid_grey);
     let m = base * 2f64.powf(a.exposure_ev);
-    write_png_at_exposure(&out, w, h, &rgb, m).map_err(dusk::CliError::failure)?;
+    write_png_at_exposure(&out, w, h, &rgb, m).map_err(CliError::failure)?;
     println!(
         "wrote {} ({w}x{h}, exposure {:+} EV from {}: {:.3e} cd/m² shown as middle grey)",
         out.display(),
@@ -535,7 +562,7 @@ fn run_tonemap(a: TonemapArgs) -> Result<(), dusk::CliError> {
 type StarAt = (f64, f64, Option<chrono::DateTime<chrono::Utc>>);
 
 /// The `dusk twilight` command: a sweep of elevations (or of clock times at a place).
-fn run_twilight(a: TwilightArgs) -> Result<(), dusk::CliError> {
+fn run_twilight(a: TwilightArgs) -> Result<(), CliError> {
     use dusk::photometry::estimate::Budget;
     use dusk::twilight::{Options, Step, measure, scene_at};
     let mut scene_args = a.scene.clone();
@@ -552,28 +579,28 @@ fn run_twilight(a: TwilightArgs) -> Result<(), dusk::CliError> {
         }
         base = base
             .with_changes(&[], &night)
-            .map_err(|e| dusk::CliError::input(e.to_string()))?;
+            .map_err(|e| CliError::input(e.to_string()))?;
     }
     if base.render.wavelength_nm.is_some() {
-        return Err(dusk::CliError::input(format!(
+        return Err(CliError::input(format!(
             "{}: render.wavelength_nm is set: photometry needs the visible spectrum (remove it for dusk twilight)",
             base.source
         )));
     }
     if base.star().irradiance_kind() == dusk::light::Irradiance::Unit {
-        return Err(dusk::CliError::input(format!(
+        return Err(CliError::input(format!(
             "{}: star.irradiance = \"unit\": lux, cd/m² and the twilight light levels need the solar spectrum (star.irradiance = \"solar\")",
             base.source
         )));
     }
     if !(0.0..90.0).contains(&a.horizon_elevation) {
-        return Err(dusk::CliError::input(format!(
+        return Err(CliError::input(format!(
             "--horizon-elevation {}: must be in [0, 90) degrees",
             a.horizon_elevation
         )));
     }
     if a.min_samples > a.max_samples {
-        return Err(dusk::CliError::input(format!(
+        return Err(CliError::input(format!(
             "--min-samples {} --max-samples {}: the minimum exceeds the maximum",
             a.min_samples, a.max_samples
         )));
@@ -581,7 +608,7 @@ fn run_twilight(a: TwilightArgs) -> Result<(), dusk::CliError> {
     // The positions of the star: (elevation, azimuth, UTC) per step.
     let plan: Vec<StarAt> = match &a.date {
         None => dusk::twilight::elevations(a.from, a.to, a.step)
-            .map_err(dusk::CliError::input)?
+            .map_err(CliError::input)?
             .into_iter()
             .map(|e| (e, base.star_azimuth_deg(), None))
             .collect(),
@@ -598,34 +625,30 @@ fn run_twilight(a: TwilightArgs) -> Result<(), dusk::CliError> {
         frame_size: a.frame_size,
         frame_spp: a.frame_spp,
     };
-    let bar = ProgressBar::new(plan.len() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] step {pos}/{len} {msg} (eta {eta})")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
+    let bar = cli::progress::Shown::on_stderr();
+    bar.start("twilight", plan.len() as u64, "steps");
     let start = Instant::now();
     let mut steps: Vec<Step> = Vec::with_capacity(plan.len());
     for (e, az, utc) in &plan {
-        bar.set_message(format!(
+        bar.message(&format!(
             "star {e:+.2}°{}",
             utc.map(|u| format!(" at {}", dusk::twilight::rfc3339(u)))
                 .unwrap_or_default()
         ));
-        let scene = scene_at(&base, *e, *az).map_err(dusk::CliError::input)?;
-        let step = measure(&scene, &opts, *utc, *az).map_err(dusk::CliError::failure)?;
+        let scene = scene_at(&base, *e, *az).map_err(CliError::input)?;
+        let step = measure(&scene, &opts, *utc, *az).map_err(CliError::failure)?;
         if let Some(sig) = dusk::interrupt::requested() {
-            bar.finish_and_clear();
+            bar.finish();
             dusk::output::abandon_all();
-            return Err(dusk::CliError {
+            return Err(CliError {
                 message: format!("{}: stopped; no output written", dusk::interrupt::signal_name(sig)),
                 code: (128 + sig) as u8,
             });
         }
         steps.push(step);
-        bar.inc(1);
+        bar.advance(1);
     }
-    bar.finish_and_clear();
+    bar.finish();
     let seconds = start.elapsed().as_secs_f64();
     let ends: serde_json::Map<String, serde_json::Value> = dusk::twilight::light_level_ends(&steps)
         .into_iter()
@@ -642,7 +665,7 @@ fn run_twilight(a: TwilightArgs) -> Result<(), dusk::CliError> {
         "ends_geometric": geometric_ends(&a)?,
         "light_levels_lux": dusk::twilight::END_LUX.iter().map(|(n, v)| (n.to_string(), *v)).collect::<std::collections::BTreeMap<_, _>>(),
     });
-    let written = dusk::twilight::write_outputs(&a.out, &steps, &summary).map_err(dusk::CliError::failure)?;
+    let written = dusk::twilight::write_outputs(&a.out, &steps, &summary).map_err(CliError::failure)?;
     println!(
         "{:>9} {:>12} {:>7} {:>12} {:>7} {:>8} {:>8} {:>7}",
         "star (°)", "illum (lx)", "±%", "zenith cd/m²", "±%", "V mag", "colour", "ms"
@@ -682,10 +705,10 @@ fn run_twilight(a: TwilightArgs) -> Result<(), dusk::CliError> {
 
 /// The star's positions over the evening of `date` at the place of `a`: (elevation, compass
 /// azimuth, UTC) every `--minutes`, from SPA (refracted unless `--no-refraction`).
-fn date_plan(date: &str, a: &TwilightArgs) -> Result<Vec<StarAt>, dusk::CliError> {
+fn date_plan(date: &str, a: &TwilightArgs) -> Result<Vec<StarAt>, CliError> {
     let (d, site) = date_site(date, a)?;
     let (t0, t1) = dusk::astro::evening_span(d, &site).ok_or_else(|| {
-        dusk::CliError::input(format!(
+        CliError::input(format!(
             "--date {date} --lat {} --lon {}: the Sun neither sets nor dips below the horizon that evening",
             site.latitude_deg, site.longitude_deg
         ))
@@ -695,7 +718,7 @@ fn date_plan(date: &str, a: &TwilightArgs) -> Result<Vec<StarAt>, dusk::CliError
     let mut t = t0;
     while t <= t1 {
         if plan.len() >= dusk::twilight::MAX_STEPS {
-            return Err(dusk::CliError::input(format!(
+            return Err(CliError::input(format!(
                 "--minutes {}: more than {} steps over the evening ({t0} to {t1}); take a longer step",
                 a.minutes,
                 dusk::twilight::MAX_STEPS
@@ -708,10 +731,10 @@ fn date_plan(date: &str, a: &TwilightArgs) -> Result<Vec<StarAt>, dusk::CliError
     Ok(plan)
 }
 
-fn date_site(date: &str, a: &TwilightArgs) -> Result<(chrono::NaiveDate, dusk::astro::Site), dusk::CliError> {
-    let d = dusk::astro::parse_date(date).map_err(|e| dusk::CliError::input(format!("--date: {e}")))?;
+fn date_site(date: &str, a: &TwilightArgs) -> Result<(chrono::NaiveDate, dusk::astro::Site), CliError> {
+    let d = dusk::astro::parse_date(date).map_err(|e| CliError::input(format!("--date: {e}")))?;
     let site = dusk::astro::Site::new(a.lat.unwrap_or(f64::NAN), a.lon.unwrap_or(f64::NAN), a.alt)
-        .map_err(|e| dusk::CliError::input(flag_names(&e)))?;
+        .map_err(|e| CliError::input(flag_names(&e)))?;
     Ok((d, site))
 }
 
@@ -723,7 +746,7 @@ fn flag_names(e: &str) -> String {
 }
 
 /// The geometric ends of the evening's twilights (almanac definitions), or null without a date.
-fn geometric_ends(a: &TwilightArgs) -> Result<serde_json::Value, dusk::CliError> {
+fn geometric_ends(a: &TwilightArgs) -> Result<serde_json::Value, CliError> {
     let Some(date) = &a.date else {
         return Ok(serde_json::Value::Null);
     };
@@ -744,11 +767,11 @@ fn geometric_ends(a: &TwilightArgs) -> Result<serde_json::Value, dusk::CliError>
 }
 
 /// `probe --photometry` / `--illuminance`: photometry over the visible spectrum.
-fn probe_photometry(scene: &Scene, a: &ProbeArgs) -> Result<(), dusk::CliError> {
+fn probe_photometry(scene: &Scene, a: &ProbeArgs) -> Result<(), CliError> {
     use dusk::photometry::estimate::{Budget, horizontal_illuminance, sky_along};
     use dusk::photometry::{chromaticity, correlated_colour_temperature, hex_colour};
     if scene.render.wavelength_nm.is_some() {
-        return Err(dusk::CliError::input(format!(
+        return Err(CliError::input(format!(
             "{}: render.wavelength_nm is set: photometry needs the visible spectrum (remove it, or probe without --photometry/--illuminance)",
             scene.source
         )));
@@ -845,8 +868,8 @@ fn probe_photometry(scene: &Scene, a: &ProbeArgs) -> Result<(), dusk::CliError> 
 }
 
 /// `probe --spectrum CSV`: the spectral radiance of the line of sight every 10 nm.
-fn probe_spectrum(scene: &Scene, a: &ProbeArgs, path: &std::path::Path) -> Result<(), dusk::CliError> {
-    check_writable(path).map_err(dusk::CliError::input)?;
+fn probe_spectrum(scene: &Scene, a: &ProbeArgs, path: &std::path::Path) -> Result<(), CliError> {
+    check_writable(path).map_err(CliError::input)?;
     let mut csv = String::from("wavelength_nm,radiance,stderr,reference\n");
     let mut units = String::new();
     for l in (360..=830).step_by(10) {
@@ -866,7 +889,7 @@ fn probe_spectrum(scene: &Scene, a: &ProbeArgs, path: &std::path::Path) -> Resul
     dusk::output::write_atomically(path, |tmp| {
         std::fs::write(tmp, header + &csv).map_err(|e| e.to_string())
     })
-    .map_err(dusk::CliError::failure)?;
+    .map_err(CliError::failure)?;
     println!("wrote {} (48 wavelengths, 360–830 nm)", path.display());
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! The library's structure, checked from its source: the module graph (who names whom with
-//! `crate::…` outside test code) has no cycle; nothing outside `src/scene/` touches the scene
-//! file's schema (`.file.`); the command line (clap) lives in the binary only.
+//! `crate::…` outside test code) has no cycle and names modules only; nothing outside
+//! `src/scene/` touches the scene file's schema (`.file.`); the command line (clap, indicatif,
+//! signal-hook) lives in the binary only, behind the `cli` feature.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -42,18 +43,34 @@ fn library_code(path: &Path) -> Option<String> {
     })
 }
 
-/// Modules named as `crate::name` in `code` (a comment's mention counts too: also a dependency).
+/// Items named as `crate::name` in `code` (a comment's mention counts too: also a dependency),
+/// macros (`crate::name!`) left out.
 fn named_modules(code: &str) -> BTreeSet<String> {
     let mut out = BTreeSet::new();
     let mut rest = code;
     while let Some(i) = rest.find("crate::") {
         rest = &rest[i + 7..];
         let name: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
-        if !name.is_empty() {
+        if !name.is_empty() && !rest[name.len()..].starts_with('!') {
             out.insert(name);
         }
     }
     out
+}
+
+/// The modules `src/lib.rs` declares.
+fn declared_modules() -> BTreeSet<String> {
+    std::fs::read_to_string("src/lib.rs")
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("pub mod ")?.strip_suffix(';'))
+        .map(str::to_string)
+        .collect()
+}
+
+/// Whether `path` is the binary's (`main.rs`, `cli.rs`, `src/cli/`).
+fn is_binary(path: &Path) -> bool {
+    ["main", "cli"].contains(&module_of(path).as_str())
 }
 
 fn files() -> Vec<PathBuf> {
@@ -63,18 +80,19 @@ fn files() -> Vec<PathBuf> {
     f
 }
 
-/// The library's module graph, without the binary (`main.rs`, `cli.rs`) and the crate root.
+/// The library's module graph, without the binary (`main.rs`, `cli.rs`, `src/cli/`) and the
+/// crate root.
 fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
     let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for f in files() {
         let m = module_of(&f);
-        if ["main", "cli", "lib"].contains(&m.as_str()) {
+        if is_binary(&f) || m == "lib" {
             continue;
         }
         let Some(code) = library_code(&f) else { continue };
         let deps = graph.entry(m.clone()).or_default();
         for d in named_modules(&code) {
-            if d != m && !["named_enum", "CliError", "set_threads"].contains(&d.as_str()) {
+            if d != m {
                 deps.insert(d);
             }
         }
@@ -147,6 +165,14 @@ fn the_module_graph_has_no_cycle() {
     }
     assert!(graph["integrator"].contains("world") && graph["scene"].contains("world"));
     assert!(graph["integrator"].contains("guide") && graph["guide"].contains("world"));
+    // Every `crate::x` is a module: the crate root holds no items of its own.
+    let declared = declared_modules();
+    for (m, deps) in &graph {
+        assert!(declared.contains(m), "src/{m} is not a module of src/lib.rs");
+        for d in deps {
+            assert!(declared.contains(d), "{m} names crate::{d}, which is not a module");
+        }
+    }
     if let Some(c) = find_cycle(&graph) {
         panic!("module cycle: {}", c.join(" → "));
     }
@@ -185,16 +211,62 @@ fn nothing_outside_scene_touches_the_scene_file() {
     }
 }
 
+/// The crates of the command line, as Cargo.toml and Rust spell them.
+const CLI_CRATES: [(&str, &str); 3] = [
+    ("clap", "clap"),
+    ("indicatif", "indicatif"),
+    ("signal-hook", "signal_hook"),
+];
+
 #[test]
-fn the_library_does_not_use_clap() {
+fn the_library_does_not_use_the_command_line_crates() {
+    // No library file names them (the binary's files do).
     for f in files() {
-        let m = module_of(&f);
-        if m == "main" || m == "cli" {
+        if is_binary(&f) {
             continue;
         }
         let text = std::fs::read_to_string(&f).unwrap();
-        assert!(!text.contains("clap"), "{} mentions clap", f.display());
+        for (_, krate) in CLI_CRATES {
+            assert!(!text.contains(krate), "{} mentions {krate}", f.display());
+        }
         assert!(!text.contains("crate::cli"), "{} imports the CLI", f.display());
     }
     assert!(!std::fs::read_to_string("src/lib.rs").unwrap().contains("mod cli"));
+
+    // Cargo.toml: each is optional and pulled in by the `cli` feature only, which the binary
+    // requires, so `--no-default-features` builds the library without them.
+    let manifest: toml::Table = std::fs::read_to_string("Cargo.toml").unwrap().parse().unwrap();
+    let deps = manifest["dependencies"].as_table().unwrap();
+    let features = manifest["features"].as_table().expect("Cargo.toml has [features]");
+    for (name, _) in CLI_CRATES {
+        let optional = deps[name].get("optional").and_then(|v| v.as_bool()) == Some(true);
+        assert!(optional, "Cargo.toml: {name} is not optional");
+        for (feature, enables) in features {
+            let enables: Vec<&str> = enables.as_array().unwrap().iter().filter_map(|v| v.as_str()).collect();
+            let pulls = enables.iter().any(|e| *e == name || *e == format!("dep:{name}"));
+            assert!(!pulls || feature == "cli", "feature {feature} pulls in {name}");
+            if feature == "cli" {
+                assert!(pulls, "the cli feature does not enable {name}");
+            }
+        }
+    }
+    let bins = manifest["bin"].as_array().expect("Cargo.toml declares [[bin]] dusk");
+    let dusk = bins.iter().find(|b| b["name"].as_str() == Some("dusk")).unwrap();
+    let required: Vec<&str> = dusk["required-features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|v| v.as_str())
+        .collect();
+    assert_eq!(required, ["cli"]);
+    let default: Vec<&str> = features["default"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|v| v.as_str())
+        .collect();
+    assert!(
+        default.contains(&"cli"),
+        "the cli feature is not on by default (cargo run would not build dusk)"
+    );
 }

@@ -12,19 +12,19 @@ use crate::film::sums::{SumStack, VALUES_LAYERED, decomposition, push_node};
 use crate::film::tonemap::write_tonemapped_png;
 use crate::film::{Film, sample_to_rgb};
 use crate::integrator::PathSpectra;
+use crate::progress::Progress;
 use crate::scene::Scene;
-use indicatif::ProgressBar;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Adds samples `first..end` (per pixel) of the scene to `film`, which must be empty or end at
 /// `first`. Calling it for consecutive ranges gives the same image as one call for the whole
 /// range; a film started at `first > 0` holds a part of a render, for [`crate::film::partial`].
-/// The progress bar counts rows.
+/// Progress advances by one per row.
 ///
 /// When an interruption is requested ([`crate::interrupt`]) the pass is abandoned: `film` is
 /// left as it was and `false` returned; otherwise `true`.
-pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, progress: Option<&ProgressBar>) -> bool {
+pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, progress: Option<&dyn Progress>) -> bool {
     let camera = &scene.camera;
     let (w, h) = camera.resolution();
     assert_eq!((w, h), (film.width, film.height), "film and camera sizes differ");
@@ -90,7 +90,7 @@ pub fn render_samples(scene: &Scene, film: &mut Film, first: u32, end: u32, prog
                     row[x as usize * stride..(x as usize + 1) * stride].copy_from_slice(&stack.values);
                 }
                 if let Some(p) = progress {
-                    p.inc(1);
+                    p.advance(1);
                 }
             },
         );
@@ -120,18 +120,22 @@ pub fn progress_len(_width: u32, height: u32) -> u64 {
 
 /// Renders the scene at its `render.spp`, in the passes of [`pass_ranges`]. When an
 /// interruption is requested the current pass is abandoned and the film holds the passes
-/// done (`film.sums.samples()` of them per pixel; none if the first pass was not done). The
-/// progress bar counts rows of every pass.
-pub fn render(scene: &Scene, progress: Option<&ProgressBar>) -> Film {
+/// done (`film.sums.samples()` of them per pixel; none if the first pass was not done).
+/// Progress is one stage, "render", counting the rows of every pass.
+pub fn render(scene: &Scene, progress: Option<&dyn Progress>) -> Film {
     let mut film = scene.film();
     let passes = pass_ranges(scene.render.spp);
     if let Some(p) = progress {
-        p.set_length(progress_len(scene.camera.width, scene.camera.height) * passes.len() as u64);
+        let rows = progress_len(scene.camera.width, scene.camera.height) * passes.len() as u64;
+        p.start("render", rows, "rows");
     }
     for (first, end) in passes {
         if !render_samples(scene, &mut film, first, end, progress) {
             break;
         }
+    }
+    if let Some(p) = progress {
+        p.finish();
     }
     film
 }

@@ -5,12 +5,11 @@
 //! fixed tree of sample indices ([`crate::film::sums`]).
 
 use super::{image_metadata, render_samples, write_images_with};
-use crate::CliError;
 use crate::film::Film;
 use crate::film::partial::{Partial, read_partial_exr, write_partial_exr};
 use crate::film::sums::SampleSums;
+use crate::progress::Progress;
 use crate::scene::Scene;
-use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
 
 /// The dusk version written into parts; parts of different versions are not merged.
@@ -58,13 +57,40 @@ pub fn part_range(spp: u32, i: u32, n: u32) -> Result<(u32, u32), String> {
     Ok((bound(i), bound(i + 1)))
 }
 
-/// Renders samples `[first, end)` of every pixel into a fresh film.
-pub fn render_part(scene: &Scene, first: u32, end: u32, progress: Option<&ProgressBar>) -> Film {
+/// Renders samples `[first, end)` of every pixel into a fresh film; progress is one stage,
+/// "render", counting rows.
+pub fn render_part(scene: &Scene, first: u32, end: u32, progress: Option<&dyn Progress>) -> Film {
     // An empty film starts wherever its first pass does.
     let mut film = scene.film();
+    if let Some(p) = progress {
+        p.start("render", super::progress_len(film.width, film.height), "rows");
+    }
     render_samples(scene, &mut film, first, end, progress);
+    if let Some(p) = progress {
+        p.finish();
+    }
     film
 }
+
+/// Why [`merge`] did not write its output.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MergeError {
+    /// The parts do not make one render (unreadable, mismatched, overlapping, missing samples)
+    /// or the output cannot be written: bad input, nothing was done.
+    Input(String),
+    /// Writing the merged image failed.
+    Failure(String),
+}
+
+impl std::fmt::Display for MergeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MergeError::Input(m) | MergeError::Failure(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for MergeError {}
 
 /// Writes a part's partial EXR with the render's metadata, the scene hash, version, size,
 /// sample range and `part` (`I/N`, or empty for an explicit range).
@@ -127,12 +153,12 @@ fn describe_missing(missing: &[(u64, u64)], spp: u64, n: Option<u32>) -> String 
 /// Merges partial EXRs into `out` (`PATH.exr`, `PATH.png`). Parts must come from one render
 /// (same dusk version, image size, seed, spp and scene hash) and be disjoint; a part that is
 /// missing is an error naming its range unless `allow_partial`, which merges what is there
-/// (reported in [`MergeReport::missing`]). Errors (exit status 2) name the offending file; the
+/// (reported in [`MergeReport::missing`]). Input errors name the offending file; the
 /// output is written to temporary names and renamed, so nothing half-written is left.
-pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<MergeReport, CliError> {
+pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<MergeReport, MergeError> {
     let start = std::time::Instant::now();
     if paths.is_empty() {
-        return Err(CliError::input(
+        return Err(MergeError::Input(
             "dusk merge: name at least one part (a partial EXR)".to_string(),
         ));
     }
@@ -140,7 +166,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         .iter()
         .map(|p| read_partial_exr(p))
         .collect::<Result<_, _>>()
-        .map_err(CliError::input)?;
+        .map_err(MergeError::Input)?;
 
     // One render: every part agrees with the first.
     let first = &parts[0];
@@ -170,7 +196,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         ];
         for (what, mine, theirs) in checks {
             if mine != theirs {
-                return Err(CliError::input(format!(
+                return Err(MergeError::Input(format!(
                     "{}: {what} {mine} differs from {}'s {what} {theirs} (the parts of one render share the scene, seed, \
                      image size, spp and dusk version)",
                     name(i),
@@ -180,7 +206,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         }
     }
     let render_spp: u64 = field(first, "spp").parse().map_err(|_| {
-        CliError::input(format!(
+        MergeError::Input(format!(
             "{}: dusk.spp {:?} is not a sample count",
             name(0),
             field(first, "spp")
@@ -195,7 +221,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         let (a, b) = match ranges.as_slice() {
             [(a, b)] if (a.to_string(), b.to_string()) == declared => (*a, *b),
             _ => {
-                return Err(CliError::input(format!(
+                return Err(MergeError::Input(format!(
                     "{}: its sums cover {ranges:?}, not samples {}..{} as its metadata says",
                     name(i),
                     declared.0,
@@ -204,7 +230,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
             }
         };
         if b > render_spp {
-            return Err(CliError::input(format!(
+            return Err(MergeError::Input(format!(
                 "{}: samples {a}..{b} go past the render's {render_spp} spp",
                 name(i)
             )));
@@ -215,7 +241,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
     for w in order.windows(2) {
         let ((a0, b0, i0), (a1, b1, i1)) = (w[0], w[1]);
         if a1 < b0 {
-            return Err(CliError::input(format!(
+            return Err(MergeError::Input(format!(
                 "{}: samples {a1}..{b1} overlap samples {a0}..{b0} of {} (parts must be disjoint)",
                 name(i1),
                 name(i0)
@@ -240,7 +266,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         .and_then(|p| p.split_once('/'))
         .and_then(|(_, n)| n.parse().ok());
     if !missing.is_empty() && !allow_partial {
-        return Err(CliError::input(format!(
+        return Err(MergeError::Input(format!(
             "missing {} of the render's {render_spp} spp: no part holds them (merge them in when rendered, or \
              pass --allow-partial to merge the {} spp that are here)",
             describe_missing(&missing, render_spp, n_parts),
@@ -251,7 +277,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
     // Merge: the union of the parts' nodes, resolved.
     let (exr, png) = super::output_paths(out);
     for p in [&exr, &png] {
-        crate::film::png_io::check_writable(p).map_err(CliError::input)?;
+        crate::film::png_io::check_writable(p).map_err(MergeError::Input)?;
     }
     let sums: Vec<&SampleSums> = parts.iter().map(|p| &p.sums).collect();
     let pixels = first.width as usize * first.height as usize;
@@ -275,7 +301,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         ("merged_parts", parts.len().to_string()),
     ]);
     let exposure_ev = first.get("exposure_ev").and_then(|v| v.parse().ok()).unwrap_or(0.0);
-    write_images_with(&film, out, &meta, exposure_ev).map_err(CliError::failure)?;
+    write_images_with(&film, out, &meta, exposure_ev).map_err(MergeError::Failure)?;
     Ok(MergeReport {
         exr,
         png,
