@@ -1,7 +1,11 @@
 //! Command-line interface of the binary: `dusk render`, `dusk probe` (and the study commands).
 //! The library does not depend on it (nor on clap).
 
+pub mod probe;
 pub mod progress;
+pub mod render;
+pub mod study;
+pub mod twilight;
 
 use clap::{Args, Parser, Subcommand};
 use dusk::distance::DistanceSamplerKind;

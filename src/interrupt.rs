@@ -37,6 +37,7 @@ pub fn signal_name(signal: i32) -> &'static str {
         2 => "SIGINT",
         15 => "SIGTERM",
         1 => "SIGHUP",
+        3 => "SIGQUIT",
         _ => "a signal",
     }
 }

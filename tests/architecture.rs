@@ -211,6 +211,11 @@ fn nothing_outside_scene_touches_the_scene_file() {
     }
 }
 
+/// The strings of a TOML array.
+fn strings(v: &toml::Value) -> Vec<&str> {
+    v.as_array().unwrap().iter().filter_map(|v| v.as_str()).collect()
+}
+
 /// The crates of the command line, as Cargo.toml and Rust spell them.
 const CLI_CRATES: [(&str, &str); 3] = [
     ("clap", "clap"),
@@ -242,7 +247,7 @@ fn the_library_does_not_use_the_command_line_crates() {
         let optional = deps[name].get("optional").and_then(|v| v.as_bool()) == Some(true);
         assert!(optional, "Cargo.toml: {name} is not optional");
         for (feature, enables) in features {
-            let enables: Vec<&str> = enables.as_array().unwrap().iter().filter_map(|v| v.as_str()).collect();
+            let enables = strings(enables);
             let pulls = enables.iter().any(|e| *e == name || *e == format!("dep:{name}"));
             assert!(!pulls || feature == "cli", "feature {feature} pulls in {name}");
             if feature == "cli" {
@@ -252,19 +257,8 @@ fn the_library_does_not_use_the_command_line_crates() {
     }
     let bins = manifest["bin"].as_array().expect("Cargo.toml declares [[bin]] dusk");
     let dusk = bins.iter().find(|b| b["name"].as_str() == Some("dusk")).unwrap();
-    let required: Vec<&str> = dusk["required-features"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter_map(|v| v.as_str())
-        .collect();
-    assert_eq!(required, ["cli"]);
-    let default: Vec<&str> = features["default"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter_map(|v| v.as_str())
-        .collect();
+    assert_eq!(strings(&dusk["required-features"]), ["cli"]);
+    let default = strings(&features["default"]);
     assert!(
         default.contains(&"cli"),
         "the cli feature is not on by default (cargo run would not build dusk)"

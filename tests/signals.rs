@@ -5,29 +5,10 @@
 
 mod common;
 
-use common::{dusk, files_in, stderr};
+use common::{dusk, files_in, kill, spawn, stderr};
 use dusk::film::exr_io::{read_exr_channels, read_exr_metadata};
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
 use std::time::Duration;
-
-fn spawn(args: &[&str]) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_dusk"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start dusk")
-}
-
-fn kill(child: &Child, signal: &str) {
-    let ok = Command::new("kill")
-        .args([&format!("-{signal}"), &child.id().to_string()])
-        .status()
-        .expect("run kill")
-        .success();
-    assert!(ok, "kill -{signal} failed");
-}
 
 fn meta(path: &Path, key: &str) -> String {
     read_exr_metadata(path)

@@ -230,3 +230,41 @@ fn a_sweep_is_the_same_for_any_thread_count() {
     assert_eq!(tables[0].0, tables[1].0);
     assert!(tables[0].1 == tables[1].1, "frame pixels differ");
 }
+
+/// With stderr not a terminal (a pipe, a batch log) the sweep reports progress as plain lines:
+/// one per step here (`DUSK_PROGRESS_SECONDS=0`), counting up to the whole sweep.
+#[test]
+fn a_piped_sweep_prints_progress_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tw");
+    let mut args = vec![
+        "twilight",
+        "scenes/fig8.toml",
+        "--from",
+        "0",
+        "--to",
+        "-2",
+        "--frame-size",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(&CHEAP[..6]);
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_dusk"))
+        .args(&args)
+        .env("DUSK_PROGRESS_SECONDS", "0")
+        .output()
+        .unwrap();
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    let lines: Vec<&str> = e.lines().filter(|l| l.starts_with("twilight: ")).collect();
+    assert_eq!(lines.len(), 3, "{e}");
+    for (k, l) in lines.iter().enumerate() {
+        let percent = [33, 67, 100][k];
+        assert!(
+            l.starts_with(&format!("twilight: {percent} % ({}/3 steps), star ", k + 1)) && l.ends_with(" s elapsed"),
+            "{l}"
+        );
+    }
+    assert!(!e.contains('\r'), "a terminal bar in a pipe: {e:?}");
+}

@@ -19,6 +19,9 @@
 //! `∫ L w dλ` by `(1/N) Σ_j L_j w(λ_j) / p_j` ([`weighted_sample`]).
 
 pub mod estimate;
+pub mod report;
+
+pub use report::{NotPhotometric, check_photometric};
 
 use crate::spectral::table::{Table, cie_xyz, column_integral, parse_csv};
 use crate::spectral::{LAMBDA_MAX, LAMBDA_MIN, N_LAMBDA, SampledSpectrum, SampledWavelengths};

@@ -140,6 +140,56 @@ pub fn render(scene: &Scene, progress: Option<&dyn Progress>) -> Film {
     film
 }
 
+/// How a render ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RenderOutcome {
+    /// Every sample was rendered.
+    Complete,
+    /// Stopped by `signal` ([`crate::interrupt`]) after the passes of `done` of the render's
+    /// spp (0: not even the first pass).
+    Interrupted { done: u32, signal: i32 },
+}
+
+impl RenderOutcome {
+    /// How [`render`]'s `film` of `scene` ended.
+    pub fn of(scene: &Scene, film: &Film) -> RenderOutcome {
+        let done = film.sums.samples() as u32;
+        if done >= scene.render.spp {
+            RenderOutcome::Complete
+        } else {
+            let signal = crate::interrupt::requested().unwrap_or(2);
+            RenderOutcome::Interrupted { done, signal }
+        }
+    }
+}
+
+/// Writes the images of a render that ended with `outcome` for `--out PATH`: a complete
+/// render's as [`write_images`]; an interrupted one's as the render of the `done` spp it holds
+/// (which it is, sample for sample), its metadata saying so; nothing (`Ok(None)`) when no pass
+/// was done.
+pub fn write_outcome(
+    scene: &Scene,
+    film: &Film,
+    outcome: RenderOutcome,
+    out: &Path,
+    seconds: f64,
+) -> Result<Option<(PathBuf, PathBuf)>, String> {
+    match outcome {
+        RenderOutcome::Complete => write_images(scene, film, out, seconds).map(Some),
+        RenderOutcome::Interrupted { done: 0, .. } => Ok(None),
+        RenderOutcome::Interrupted { done, signal } => {
+            let partial = scene.with_seed_and_spp(scene.render.seed, done);
+            let mut meta = image_metadata(&partial, seconds);
+            let name = crate::interrupt::signal_name(signal);
+            meta.push((
+                "interrupted",
+                format!("{name} after {done} of {} spp", scene.render.spp),
+            ));
+            write_images_with(film, out, &meta, scene.render.exposure_ev).map(Some)
+        }
+    }
+}
+
 /// `PATH.exr` and `PATH.png` for `--out PATH` (a trailing `.exr` or `.png` is dropped).
 pub fn output_paths(out: &Path) -> (PathBuf, PathBuf) {
     let s = out.to_string_lossy();

@@ -15,6 +15,10 @@ use std::path::{Path, PathBuf};
 /// The dusk version written into parts; parts of different versions are not merged.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
+/// The build written into parts: a hash of the sources the crate was built from (`build.rs`);
+/// parts of different builds are not merged, since their samples need not agree.
+pub const BUILD: &str = env!("DUSK_BUILD");
+
 /// A 64-bit FNV-1a hash (hex) of the scene as TOML after overrides — everything that decides the
 /// image (spp, seed and size included), not the file's path.
 pub fn scene_hash(scene: &Scene) -> String {
@@ -105,6 +109,7 @@ pub fn write_part(
     let mut meta = image_metadata(scene, seconds);
     meta.extend([
         ("version", VERSION.to_string()),
+        ("build", BUILD.to_string()),
         ("scene_hash", scene_hash(scene)),
         ("samples_from", first.to_string()),
         ("samples_to", end.to_string()),
@@ -151,7 +156,8 @@ fn describe_missing(missing: &[(u64, u64)], spp: u64, n: Option<u32>) -> String 
 }
 
 /// Merges partial EXRs into `out` (`PATH.exr`, `PATH.png`). Parts must come from one render
-/// (same dusk version, image size, seed, spp and scene hash) and be disjoint; a part that is
+/// (same dusk version and build, image size, seed, spp and scene hash) and be disjoint, and
+/// the output must not be one of them; a part that is
 /// missing is an error naming its range unless `allow_partial`, which merges what is there
 /// (reported in [`MergeReport::missing`]). Input errors name the offending file; the
 /// output is written to temporary names and renamed, so nothing half-written is left.
@@ -173,8 +179,9 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
     let name = |i: usize| paths[i].display().to_string();
     let field = |p: &Partial, k: &str| p.get(k).unwrap_or("(none)").to_string();
     for (i, p) in parts.iter().enumerate().skip(1) {
-        let checks: [(&str, String, String); 6] = [
+        let checks: [(&str, String, String); 7] = [
             ("dusk version", field(p, "version"), field(first, "version")),
+            ("dusk build", field(p, "build"), field(first, "build")),
             (
                 "image size",
                 format!("{}x{}", p.width, p.height),
@@ -198,7 +205,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
             if mine != theirs {
                 return Err(MergeError::Input(format!(
                     "{}: {what} {mine} differs from {}'s {what} {theirs} (the parts of one render share the scene, seed, \
-                     image size, spp and dusk version)",
+                     image size, spp and dusk build)",
                     name(i),
                     name(0)
                 )));
@@ -274,9 +281,17 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         )));
     }
 
-    // Merge: the union of the parts' nodes, resolved.
+    // Merge: the union of the parts' nodes, resolved, never written over a part.
     let (exr, png) = super::output_paths(out);
     for p in [&exr, &png] {
+        if let Some(i) = paths.iter().position(|q| same_file(p, q)) {
+            return Err(MergeError::Input(format!(
+                "--out {}: would write {} over the part {} (name another output)",
+                out.display(),
+                p.display(),
+                name(i)
+            )));
+        }
         crate::film::png_io::check_writable(p).map_err(MergeError::Input)?;
     }
     let sums: Vec<&SampleSums> = parts.iter().map(|p| &p.sums).collect();
@@ -314,6 +329,11 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         render_seconds,
         merge_seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// Whether `a` and `b` name one file (the same path, or the same file once resolved).
+fn same_file(a: &Path, b: &Path) -> bool {
+    a == b || matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
 }
 
 /// Describes ranges for a warning: `samples 16..32; samples 48..64`.

@@ -105,25 +105,39 @@ impl<const K: usize> Sums<K> {
     }
 }
 
-/// Sums of samples `first..end` of `sample` (each index gets its own stream).
+/// Chunks per parallel batch: what a sum holds at once (the chunks' starts and partial sums)
+/// stays bounded for any sample count, up to 2⁴⁰ and beyond.
+const BATCH_CHUNKS: u64 = 1 << 14;
+
+/// Sums of samples `first..end` of `sample` (each index gets its own stream). The chunks run in
+/// parallel batches of [`BATCH_CHUNKS`] and are merged in index order, so the sums do not
+/// depend on the thread count or on the batching.
 pub fn sum_samples<const K: usize>(first: u64, end: u64, sample: &(dyn Fn(u64) -> [f64; K] + Sync)) -> Sums<K> {
-    let chunks: Vec<u64> = (first..end).step_by(CHUNK as usize).collect();
-    let parts: Vec<Sums<K>> = chunks
-        .into_par_iter()
-        .map(|c| {
-            let mut s = Sums::default();
-            // An interruption abandons the chunks not yet started.
-            if crate::interrupt::requested().is_none() {
-                for i in c..(c + CHUNK).min(end) {
-                    s.add(&sample(i));
-                }
-            }
-            s
-        })
-        .collect();
     let mut total = Sums::default();
-    for p in &parts {
-        total.merge(p);
+    let mut at = first;
+    while at < end {
+        let batch_end = at.saturating_add(CHUNK * BATCH_CHUNKS).min(end);
+        let chunks: Vec<u64> = (at..batch_end).step_by(CHUNK as usize).collect();
+        let parts: Vec<Sums<K>> = chunks
+            .into_par_iter()
+            .map(|c| {
+                let mut s = Sums::default();
+                // An interruption abandons the chunks not yet started.
+                if crate::interrupt::requested().is_none() {
+                    for i in c..(c + CHUNK).min(batch_end) {
+                        s.add(&sample(i));
+                    }
+                }
+                s
+            })
+            .collect();
+        for p in &parts {
+            total.merge(p);
+        }
+        if crate::interrupt::requested().is_some() {
+            break;
+        }
+        at = batch_end;
     }
     total
 }

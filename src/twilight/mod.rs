@@ -2,14 +2,17 @@
 //! twilight, measuring at each step what people ask of twilight — horizontal illuminance at the
 //! camera, zenith luminance and V-band surface brightness, the colour of the zenith and of the
 //! horizon below the star, the share of multiply scattered light — each with its standard
-//! error, and rendering a fisheye frame. [`write_outputs`] writes the table, plots, a colour
-//! strip, the frames, a contact sheet and an animation.
+//! error, and rendering a fisheye frame. [`Sweep`] plans and runs a sweep; [`write_outputs`]
+//! writes the table, plots, a colour strip, the frames, a contact sheet and an animation.
 //!
 //! Every estimate runs to a relative standard error target with sample counts doubling from a
 //! minimum to a cap ([`crate::sampling::estimate::sum_until`]); counts depend only on
 //! the samples, so results are the same for any thread count.
 
 pub mod plot;
+pub mod sweep;
+
+pub use sweep::{GeometricEnds, Plan, PreparedSweep, StarAt, Summary, Sweep, SweepError, SweepReport};
 
 use crate::film::Film;
 use crate::film::tonemap::{auto_exposure, to_srgb8};
@@ -36,14 +39,29 @@ pub fn elevations(from: f64, to: f64, step: f64) -> Result<Vec<f64>, String> {
             "--step {step}: must be a positive number of degrees (the sweep goes from --from towards --to)"
         ));
     }
-    let n = ((from - to).abs() / step + 1e-9).floor() as usize + 1;
-    if n > MAX_STEPS {
+    // Counted in f64: a tiny step's count is beyond any integer type.
+    let count = ((from - to).abs() / step + 1e-9).floor() + 1.0;
+    if !(count <= MAX_STEPS as f64) {
         return Err(format!(
-            "--from {from} --to {to} --step {step}: {n} steps, at most {MAX_STEPS} are allowed"
+            "--from {from} --to {to} --step {}: {} steps, at most {MAX_STEPS} are allowed \
+             (--step at least {:.6} degrees here)",
+            shown(step),
+            shown(count),
+            (from - to).abs() / (MAX_STEPS - 1) as f64
         ));
     }
+    let n = count as usize;
     let dir = if to < from { -1.0 } else { 1.0 };
     Ok((0..n).map(|i| round6(from + dir * step * i as f64)).collect())
+}
+
+/// A number as typed: in exponent form when very small or large (`1e-300`, not 300 zeros).
+fn shown(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e15).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
 }
 
 /// Rounds to 1e-6 so that 0.1-degree steps print as typed.
@@ -81,30 +99,39 @@ pub struct Step {
 /// The scene with the star at `elevation_deg`, `azimuth_deg` (a date and time in the scene are
 /// dropped: the sweep sets the star).
 pub fn scene_at(base: &Scene, elevation_deg: f64, azimuth_deg: f64) -> Result<Scene, String> {
-    base.with_changes(
-        &["time"],
-        &[
-            format!("star.elevation_deg={elevation_deg}"),
-            format!("star.azimuth_deg={azimuth_deg}"),
-        ],
-    )
+    base.edit(|d| {
+        d.time = None;
+        d.star.elevation_deg = Some(elevation_deg);
+        d.star.azimuth_deg = Some(azimuth_deg);
+    })
     .map_err(|e| e.0)
 }
 
 /// The fisheye camera of the frames: zenith at the centre, the star's azimuth at the top.
 pub fn frame_scene(scene: &Scene, size: u32, spp: u32) -> Result<Scene, String> {
     scene
-        .with_changes(
-            &[],
-            &[
-                "camera.type=\"fisheye\"".to_string(),
-                format!("camera.width={size}"),
-                format!("camera.height={size}"),
-                "camera.heading_deg=0".to_string(),
-                format!("render.spp={spp}"),
-            ],
-        )
+        .edit(|d| {
+            d.camera.kind = crate::scene::CameraKind::Fisheye;
+            d.camera.width = size;
+            d.camera.height = size;
+            d.camera.heading_deg = 0.0;
+            d.render.spp = spp;
+        })
         .map_err(|e| e.0)
+}
+
+/// The scene with the night sky's own light, unless it says what it wants (`[night]`): the
+/// background (starlight and zodiacal light) always, airglow where the atmosphere reaches its
+/// layers ([`crate::scene::preset::AIRGLOW_TOP_M`]).
+pub fn with_night_sky(base: &Scene) -> Result<Scene, String> {
+    if base.file_night().is_some() {
+        return Ok(base.clone());
+    }
+    let mut night = vec!["night.background=true".to_string()];
+    if base.top_altitude_m() >= crate::scene::preset::AIRGLOW_TOP_M {
+        night.push("night.airglow=true".to_string());
+    }
+    base.with_changes(&[], &night).map_err(|e| e.to_string())
 }
 
 /// Measures one step of the sweep on `scene` (the star already placed).
@@ -324,8 +351,10 @@ pub const OUTPUT_FILES: [&str; 7] = [
 
 /// Writes every output of a sweep under `dir` as one set (all renamed together at the end):
 /// `twilight.csv`, `twilight.svg`/`.png`, `strip.png`, `frames/step-NNN.png` and `.exr`,
-/// `contact.png`, `animation.png` (APNG) and `summary.json` (`summary` is its content).
-pub fn write_outputs(dir: &Path, steps: &[Step], summary: &serde_json::Value) -> Result<Vec<PathBuf>, String> {
+/// `contact.png`, `animation.png` (APNG) and `summary.json` (`summary` is its content). Once
+/// they are in place, what an earlier sweep wrote there and this one did not is removed
+/// ([`remove_stale`]), so the directory holds this sweep only.
+pub fn write_outputs(dir: &Path, steps: &[Step], summary: &impl serde::Serialize) -> Result<Vec<PathBuf>, String> {
     use crate::output::{Batch, write_atomically};
     let batch = Batch::begin();
     let mut written = Vec::new();
@@ -381,7 +410,77 @@ pub fn write_outputs(dir: &Path, steps: &[Step], summary: &serde_json::Value) ->
     let json = serde_json::to_string_pretty(summary).map_err(|e| e.to_string())?;
     put("summary.json", json.as_bytes(), &mut written)?;
     batch.commit()?;
+    remove_stale(dir, &written)?;
     Ok(written)
+}
+
+/// Whether `name` is one of the frames [`write_outputs`] writes (`step-NNN.png`, `.exr`).
+fn is_frame_name(name: &str) -> bool {
+    let Some(stem) = name.strip_suffix(".png").or_else(|| name.strip_suffix(".exr")) else {
+        return false;
+    };
+    stem.strip_prefix("step-")
+        .is_some_and(|n| n.len() >= 3 && n.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// Removes the outputs of an earlier sweep under `dir` that `written` (this sweep's) does not
+/// hold: frames named as [`write_outputs`] names them and the files of [`OUTPUT_FILES`]; other
+/// files are left alone, and `frames/` is removed once empty.
+pub fn remove_stale(dir: &Path, written: &[PathBuf]) -> Result<(), String> {
+    let mine = |p: &Path| written.iter().any(|w| w == p) || written.iter().any(|w| w.with_extension("exr") == p);
+    for name in OUTPUT_FILES {
+        let p = dir.join(name);
+        if p.is_file() && !mine(&p) {
+            std::fs::remove_file(&p).map_err(|e| format!("cannot remove the stale {}: {e}", p.display()))?;
+        }
+    }
+    let frames = dir.join("frames");
+    let Ok(entries) = std::fs::read_dir(&frames) else {
+        return Ok(());
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        if is_frame_name(&e.file_name().to_string_lossy()) && p.is_file() && !mine(&p) {
+            std::fs::remove_file(&p).map_err(|e| format!("cannot remove the stale {}: {e}", p.display()))?;
+        }
+    }
+    // Only when empty: a directory with files of the user's own stays.
+    let _ = std::fs::remove_dir(&frames);
+    Ok(())
+}
+
+/// Checks before any work that every output of a sweep can be written under `dir` (created,
+/// with its parents, when missing): each file of [`OUTPUT_FILES`] and, with `frames`, the
+/// `frames/` directory. On an error, the directories this call created are removed again.
+pub fn check_outputs(dir: &Path, frames: bool) -> Result<(), String> {
+    let missing: Vec<PathBuf> = dir
+        .ancestors()
+        .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
+        .map(Path::to_path_buf)
+        .collect();
+    std::fs::create_dir_all(dir).map_err(|e| format!("--out {}: cannot create the directory: {e}", dir.display()))?;
+    let check = || -> Result<(), String> {
+        for name in OUTPUT_FILES {
+            crate::output::check_writable(&dir.join(name))?;
+        }
+        if frames {
+            let f = dir.join("frames");
+            if f.exists() && !f.is_dir() {
+                return Err(format!(
+                    "cannot write the frames under {}: it is not a directory",
+                    f.display()
+                ));
+            }
+            let probe = if f.is_dir() { f.join("step-000.png") } else { f.clone() };
+            crate::output::check_writable(&probe)?;
+        }
+        Ok(())
+    };
+    check().inspect_err(|_| {
+        for d in &missing {
+            let _ = std::fs::remove_dir(d);
+        }
+    })
 }
 
 /// Where, between consecutive steps, `value` first falls below `threshold` going through the
