@@ -109,8 +109,12 @@ pub struct SceneArgs {
     /// Override any scene value, e.g. `--set star.elevation_deg=-12` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// Distance sampler: free-flight, nds or shadow-aware (overrides render.sampler).
+    /// Distance sampling technique: free-flight, nds, shadow-aware or shadow-aware-product
+    /// (overrides render.sampler).
     #[arg(long, value_parser = parse_sampler)]
+    pub distance: Option<DistanceSamplerKind>,
+    /// The old name of --distance (deprecated: a warning says so).
+    #[arg(long, value_parser = parse_sampler, hide = true, conflicts_with = "distance")]
     pub sampler: Option<DistanceSamplerKind>,
     /// Seed of the random streams (overrides render.seed), 0 to 2^63−1.
     #[arg(long, value_parser = parse_seed, allow_negative_numbers = true)]
@@ -127,10 +131,14 @@ pub struct SceneArgs {
 }
 
 impl SceneArgs {
-    /// The `--set` list with the dedicated flags folded in.
+    /// The `--set` list with the dedicated flags folded in (a deprecated flag's warning goes to
+    /// stderr here, once per command).
     pub fn overrides(&self) -> Vec<String> {
         let mut o = self.set.clone();
-        if let Some(s) = self.sampler {
+        if self.sampler.is_some() {
+            eprintln!("warning: --sampler is deprecated; use --distance");
+        }
+        if let Some(s) = self.distance.or(self.sampler) {
             o.push(format!("render.sampler={}", s.name()));
         }
         if let Some(s) = self.seed {

@@ -105,7 +105,7 @@ fn bad_input_is_reported_and_writes_nothing() {
             vec!["camera.altitude_m", "-5", "above the ground"],
         ),
         (
-            vec!["render", "--sampler", "magic"],
+            vec!["render", "--distance", "magic"],
             vec!["magic", "free-flight", "nds", "shadow-aware"],
         ),
         (
@@ -216,9 +216,17 @@ fn probe_prints_json_for_the_default_scene_and_a_file() {
         assert!(r > 0.0 && (m - r).abs() < 4.0 * se + 1e-4 * r, "{v}");
         assert_eq!(v["samples"].as_u64(), Some(2000));
     }
-    let o = dusk(&["probe", "--json", "--samples", "10", "--sampler", "nds"]);
+    // --distance names the technique; --sampler, its old name, still works with a warning.
+    let o = dusk(&["probe", "--json", "--samples", "10", "--distance", "nds"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["sampler"], "nds");
+    assert!(o.stderr.is_empty(), "{}", stderr(&o));
+    let o = dusk(&["probe", "--json", "--samples", "10", "--sampler", "free-flight"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["sampler"], "free-flight");
+    assert_eq!(stderr(&o).trim(), "warning: --sampler is deprecated; use --distance");
+    let o = dusk(&["probe", "--sampler", "nds", "--distance", "nds"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
 
 /// A multiple-scattering render writes the layers `direct.*`, `single.*` and `multiple.*`,

@@ -143,8 +143,7 @@ fn run_render_part(
     check_writable(&exr).map_err(CliError::input)?;
     let (w, h) = scene.camera.resolution();
     let nodes = decomposition(first as u64, end as u64).len() as u64;
-    let per_pixel = Film::bytes_per_pixel_with_nodes(scene.integrator.has_layers(), nodes);
-    if (w as u64 * h as u64).saturating_mul(per_pixel) > dusk::film::FILM_MEMORY_BUDGET {
+    if Film::check_budget(w, h, scene.integrator.has_layers(), nodes).is_err() {
         return Err(CliError::input(format!(
             "samples {first}..{end} of a {w}x{h} image: the part's sums ({nodes} tree nodes) would exceed the \
              {} GiB film budget; choose part boundaries at multiples of a larger power of two",

@@ -149,6 +149,13 @@ impl Film {
         nodes * k * 8 + stats + 4 * channels + 3
     }
 
+    /// Whether a `width × height` film whose sums hold `nodes` tree nodes per pixel fits in
+    /// [`FILM_MEMORY_BUDGET`]; `Err` gives the bytes it would need.
+    pub fn check_budget(width: u32, height: u32, layered: bool, nodes: u64) -> Result<(), u64> {
+        let bytes = (width as u64 * height as u64).saturating_mul(Self::bytes_per_pixel_with_nodes(layered, nodes));
+        if bytes > FILM_MEMORY_BUDGET { Err(bytes) } else { Ok(()) }
+    }
+
     /// Values per sample in [`Film::sums`]: [`VALUES_TOTAL`], or [`VALUES_LAYERED`] with layers.
     pub fn values_per_sample(&self) -> usize {
         if self.layers.is_some() {

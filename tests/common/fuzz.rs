@@ -197,7 +197,7 @@ fn exr_file(path: &Path, dir: &Path) -> ExrOutcome {
                     assert_eq!((r.width, r.height), (p.width, p.height), "merge: image size");
                     out.merged = true;
                 }
-                Err(e) => assert_one_line(&e.message),
+                Err(e) => assert_one_line(&e.to_string()),
             }
             for ext in ["exr", "png"] {
                 let _ = std::fs::remove_file(merged.with_extension(ext));
