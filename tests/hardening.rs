@@ -168,22 +168,7 @@ fn hostile_flags_and_values_exit_2_with_one_line() {
 
 /// A 4×2 render into `dir/name` (EXR and PNG).
 fn tiny_render(dir: &Path, name: &str, seed: &str) {
-    let out = dir.join(name);
-    let o = dusk(&[
-        "render",
-        "scenes/fig5.toml",
-        "--width",
-        "4",
-        "--height",
-        "2",
-        "--spp",
-        "2",
-        "--seed",
-        seed,
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    common::render_fig5(&dir.join(name), (4, 2), 2, &["--seed", seed]);
 }
 
 /// 5, 6: an output that cannot be written as a whole is refused before rendering and replaces

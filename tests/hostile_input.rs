@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{dusk, files_in, kill, spawn, stderr};
+use common::{dusk, endless_render, files_in, kill, stderr};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Duration;
@@ -101,18 +101,7 @@ fn a_sweep_checks_every_output_before_it_starts() {
 fn sighup_and_sigquit_leave_no_temporary() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sky");
-    let child = spawn(&[
-        "render",
-        "scenes/fig5.toml",
-        "--width",
-        "512",
-        "--height",
-        "256",
-        "--spp",
-        "16777216",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let child = endless_render(512, 256, &out);
     std::thread::sleep(Duration::from_millis(1500));
     kill(&child, "HUP");
     std::thread::sleep(Duration::from_millis(30));
@@ -180,22 +169,19 @@ fn a_shorter_sweep_removes_the_stale_frames() {
 /// Renders part `i` of 2 of a tiny fig5 into `dir/name.exr`.
 fn part(dir: &Path, name: &str, i: u32) -> PathBuf {
     let p = dir.join(name);
-    let o = dusk(&[
-        "render",
-        "scenes/fig5.toml",
-        "--width",
-        "8",
-        "--height",
-        "4",
-        "--spp",
-        "8",
-        "--part",
-        &format!("{i}/2"),
-        "--out",
-        p.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    common::render_fig5(&p, (8, 4), 8, &["--part", &format!("{i}/2")]);
     p.with_extension("exr")
+}
+
+/// `dusk merge a b --out out`.
+fn merge(a: &Path, b: &Path, out: &Path) -> std::process::Output {
+    dusk(&[
+        "merge",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
 }
 
 /// Item 7: a merge whose output is one of its parts is refused; the part stays as it was.
@@ -206,13 +192,7 @@ fn a_merge_never_writes_over_a_part() {
     let (p0, p1) = (part(d, "p0", 0), part(d, "p1", 1));
     let before = std::fs::read(&p0).unwrap();
     for out in [d.join("p0"), d.join("p0.exr"), d.join(".").join("p1")] {
-        let o = dusk(&[
-            "merge",
-            p0.to_str().unwrap(),
-            p1.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let o = merge(&p0, &p1, &out);
         let e = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{}: {e}", out.display());
         assert!(e.contains("over the part"), "{e}");
@@ -280,21 +260,9 @@ fn parts_of_different_builds_do_not_merge() {
     film.sums = read.sums.clone();
     film.resolve();
     write_partial_exr(&film, &other, &meta).unwrap();
-    let ok = dusk(&[
-        "merge",
-        p0.to_str().unwrap(),
-        p1.to_str().unwrap(),
-        "--out",
-        d.join("ok").to_str().unwrap(),
-    ]);
+    let ok = merge(&p0, &p1, &d.join("ok"));
     assert!(ok.status.success(), "{}", stderr(&ok));
-    let o = dusk(&[
-        "merge",
-        p0.to_str().unwrap(),
-        other.to_str().unwrap(),
-        "--out",
-        d.join("bad").to_str().unwrap(),
-    ]);
+    let o = merge(&p0, &other, &d.join("bad"));
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{e}");
     assert!(
@@ -311,18 +279,7 @@ fn an_interrupted_render_that_cannot_be_written_exits_130() {
     let dir = tempfile::tempdir().unwrap();
     let sub = dir.path().join("sub");
     std::fs::create_dir(&sub).unwrap();
-    let child = spawn(&[
-        "render",
-        "scenes/fig5.toml",
-        "--width",
-        "32",
-        "--height",
-        "16",
-        "--spp",
-        "16777216",
-        "--out",
-        sub.join("sky").to_str().unwrap(),
-    ]);
+    let child = endless_render(32, 16, &sub.join("sky"));
     std::thread::sleep(Duration::from_millis(1500));
     std::fs::remove_dir_all(&sub).unwrap();
     kill(&child, "INT");

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{dusk, files_in, kill, spawn, stderr};
+use common::{dusk, endless_render, files_in, kill, spawn, stderr};
 use dusk::film::exr_io::{read_exr_channels, read_exr_metadata};
 use std::path::Path;
 use std::time::Duration;
@@ -22,18 +22,7 @@ fn meta(path: &Path, key: &str) -> String {
 /// A render far too long to finish (2^24 spp), stopped by `signal` after a second.
 fn interrupted_render(dir: &Path, signal: &str, code: i32) -> u32 {
     let out = dir.join(format!("int-{signal}"));
-    let child = spawn(&[
-        "render",
-        "scenes/fig5.toml",
-        "--width",
-        "32",
-        "--height",
-        "16",
-        "--spp",
-        "16777216",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let child = endless_render(32, 16, &out);
     std::thread::sleep(Duration::from_millis(1500));
     kill(&child, signal);
     let o = child.wait_with_output().unwrap();
@@ -137,18 +126,7 @@ fn a_signal_outside_the_passes_or_a_second_one_stops_at_once() {
     assert_eq!(files_in(dir.path()), ["sky.exr", "sky.png"]);
 
     // Twice during a render large enough that writing its images takes a while.
-    let child = spawn(&[
-        "render",
-        "scenes/fig5.toml",
-        "--width",
-        "512",
-        "--height",
-        "256",
-        "--spp",
-        "16777216",
-        "--out",
-        out_s,
-    ]);
+    let child = endless_render(512, 256, &out);
     std::thread::sleep(Duration::from_millis(1500));
     kill(&child, "SIGINT");
     std::thread::sleep(Duration::from_millis(30));

@@ -237,21 +237,18 @@ fn a_sweep_is_the_same_for_any_thread_count() {
 fn a_piped_sweep_prints_progress_lines() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("tw");
-    let mut args = vec![
-        "twilight",
-        "scenes/fig8.toml",
-        "--from",
-        "0",
-        "--to",
-        "-2",
-        "--frame-size",
-        "0",
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    args.extend(&CHEAP[..6]);
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_dusk"))
-        .args(&args)
+        .args([
+            "twilight",
+            "scenes/fig8.toml",
+            "--to",
+            "-2",
+            "--frame-size",
+            "0",
+            "--out",
+        ])
+        .arg(&out)
+        .args(&CHEAP[..6])
         .env("DUSK_PROGRESS_SECONDS", "0")
         .output()
         .unwrap();

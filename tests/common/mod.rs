@@ -47,3 +47,34 @@ pub fn kill(child: &Child, signal: &str) {
         .success();
     assert!(ok, "kill -{signal} failed");
 }
+
+/// Starts a render of fig5 at `width × height` far too long to finish (2²⁴ spp) into `out`:
+/// for signals sent while it runs.
+#[allow(dead_code)]
+pub fn endless_render(width: u32, height: u32, out: &std::path::Path) -> Child {
+    let (w, h) = (width.to_string(), height.to_string());
+    spawn(&[
+        "render",
+        "scenes/fig5.toml",
+        "--width",
+        &w,
+        "--height",
+        &h,
+        "--spp",
+        "16777216",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
+/// Renders fig5 at `width × height` with `spp` into `out` (with `extra` flags) and checks that
+/// it succeeded.
+#[allow(dead_code)]
+pub fn render_fig5(out: &std::path::Path, (width, height): (u32, u32), spp: u32, extra: &[&str]) {
+    let (w, h, n) = (width.to_string(), height.to_string(), spp.to_string());
+    let mut args = vec!["render", "scenes/fig5.toml", "--width", &w, "--height", &h, "--spp", &n];
+    args.extend(extra);
+    args.extend(["--out", out.to_str().unwrap()]);
+    let o = dusk(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
