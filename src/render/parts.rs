@@ -5,16 +5,19 @@
 //! fixed tree of sample indices ([`crate::film::sums`]).
 
 use super::{image_metadata, render_samples, write_images_with};
-use crate::CliError;
 use crate::film::Film;
 use crate::film::partial::{Partial, read_partial_exr, write_partial_exr};
 use crate::film::sums::SampleSums;
+use crate::progress::Progress;
 use crate::scene::Scene;
-use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
 
 /// The dusk version written into parts; parts of different versions are not merged.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The build written into parts: a hash of the sources the crate was built from (`build.rs`);
+/// parts of different builds are not merged, since their samples need not agree.
+pub const BUILD: &str = env!("DUSK_BUILD");
 
 /// A 64-bit FNV-1a hash (hex) of the scene as TOML after overrides — everything that decides the
 /// image (spp, seed and size included), not the file's path.
@@ -58,13 +61,40 @@ pub fn part_range(spp: u32, i: u32, n: u32) -> Result<(u32, u32), String> {
     Ok((bound(i), bound(i + 1)))
 }
 
-/// Renders samples `[first, end)` of every pixel into a fresh film.
-pub fn render_part(scene: &Scene, first: u32, end: u32, progress: Option<&ProgressBar>) -> Film {
+/// Renders samples `[first, end)` of every pixel into a fresh film; progress is one stage,
+/// "render", counting rows.
+pub fn render_part(scene: &Scene, first: u32, end: u32, progress: Option<&dyn Progress>) -> Film {
     // An empty film starts wherever its first pass does.
     let mut film = scene.film();
+    if let Some(p) = progress {
+        p.start("render", super::progress_len(film.width, film.height), "rows");
+    }
     render_samples(scene, &mut film, first, end, progress);
+    if let Some(p) = progress {
+        p.finish();
+    }
     film
 }
+
+/// Why [`merge`] did not write its output.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MergeError {
+    /// The parts do not make one render (unreadable, mismatched, overlapping, missing samples)
+    /// or the output cannot be written: bad input, nothing was done.
+    Input(String),
+    /// Writing the merged image failed.
+    Failure(String),
+}
+
+impl std::fmt::Display for MergeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MergeError::Input(m) | MergeError::Failure(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for MergeError {}
 
 /// Writes a part's partial EXR with the render's metadata, the scene hash, version, size,
 /// sample range and `part` (`I/N`, or empty for an explicit range).
@@ -79,6 +109,7 @@ pub fn write_part(
     let mut meta = image_metadata(scene, seconds);
     meta.extend([
         ("version", VERSION.to_string()),
+        ("build", BUILD.to_string()),
         ("scene_hash", scene_hash(scene)),
         ("samples_from", first.to_string()),
         ("samples_to", end.to_string()),
@@ -125,14 +156,15 @@ fn describe_missing(missing: &[(u64, u64)], spp: u64, n: Option<u32>) -> String 
 }
 
 /// Merges partial EXRs into `out` (`PATH.exr`, `PATH.png`). Parts must come from one render
-/// (same dusk version, image size, seed, spp and scene hash) and be disjoint; a part that is
+/// (same dusk version and build, image size, seed, spp and scene hash) and be disjoint, and
+/// the output must not be one of them; a part that is
 /// missing is an error naming its range unless `allow_partial`, which merges what is there
-/// (reported in [`MergeReport::missing`]). Errors (exit status 2) name the offending file; the
+/// (reported in [`MergeReport::missing`]). Input errors name the offending file; the
 /// output is written to temporary names and renamed, so nothing half-written is left.
-pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<MergeReport, CliError> {
+pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<MergeReport, MergeError> {
     let start = std::time::Instant::now();
     if paths.is_empty() {
-        return Err(CliError::input(
+        return Err(MergeError::Input(
             "dusk merge: name at least one part (a partial EXR)".to_string(),
         ));
     }
@@ -140,15 +172,16 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         .iter()
         .map(|p| read_partial_exr(p))
         .collect::<Result<_, _>>()
-        .map_err(CliError::input)?;
+        .map_err(MergeError::Input)?;
 
     // One render: every part agrees with the first.
     let first = &parts[0];
     let name = |i: usize| paths[i].display().to_string();
     let field = |p: &Partial, k: &str| p.get(k).unwrap_or("(none)").to_string();
     for (i, p) in parts.iter().enumerate().skip(1) {
-        let checks: [(&str, String, String); 6] = [
+        let checks: [(&str, String, String); 7] = [
             ("dusk version", field(p, "version"), field(first, "version")),
+            ("dusk build", field(p, "build"), field(first, "build")),
             (
                 "image size",
                 format!("{}x{}", p.width, p.height),
@@ -170,9 +203,9 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         ];
         for (what, mine, theirs) in checks {
             if mine != theirs {
-                return Err(CliError::input(format!(
+                return Err(MergeError::Input(format!(
                     "{}: {what} {mine} differs from {}'s {what} {theirs} (the parts of one render share the scene, seed, \
-                     image size, spp and dusk version)",
+                     image size, spp and dusk build)",
                     name(i),
                     name(0)
                 )));
@@ -180,7 +213,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         }
     }
     let render_spp: u64 = field(first, "spp").parse().map_err(|_| {
-        CliError::input(format!(
+        MergeError::Input(format!(
             "{}: dusk.spp {:?} is not a sample count",
             name(0),
             field(first, "spp")
@@ -195,7 +228,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         let (a, b) = match ranges.as_slice() {
             [(a, b)] if (a.to_string(), b.to_string()) == declared => (*a, *b),
             _ => {
-                return Err(CliError::input(format!(
+                return Err(MergeError::Input(format!(
                     "{}: its sums cover {ranges:?}, not samples {}..{} as its metadata says",
                     name(i),
                     declared.0,
@@ -204,7 +237,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
             }
         };
         if b > render_spp {
-            return Err(CliError::input(format!(
+            return Err(MergeError::Input(format!(
                 "{}: samples {a}..{b} go past the render's {render_spp} spp",
                 name(i)
             )));
@@ -215,7 +248,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
     for w in order.windows(2) {
         let ((a0, b0, i0), (a1, b1, i1)) = (w[0], w[1]);
         if a1 < b0 {
-            return Err(CliError::input(format!(
+            return Err(MergeError::Input(format!(
                 "{}: samples {a1}..{b1} overlap samples {a0}..{b0} of {} (parts must be disjoint)",
                 name(i1),
                 name(i0)
@@ -240,7 +273,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         .and_then(|p| p.split_once('/'))
         .and_then(|(_, n)| n.parse().ok());
     if !missing.is_empty() && !allow_partial {
-        return Err(CliError::input(format!(
+        return Err(MergeError::Input(format!(
             "missing {} of the render's {render_spp} spp: no part holds them (merge them in when rendered, or \
              pass --allow-partial to merge the {} spp that are here)",
             describe_missing(&missing, render_spp, n_parts),
@@ -248,10 +281,18 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         )));
     }
 
-    // Merge: the union of the parts' nodes, resolved.
+    // Merge: the union of the parts' nodes, resolved, never written over a part.
     let (exr, png) = super::output_paths(out);
     for p in [&exr, &png] {
-        crate::film::png_io::check_writable(p).map_err(CliError::input)?;
+        if let Some(i) = paths.iter().position(|q| same_file(p, q)) {
+            return Err(MergeError::Input(format!(
+                "--out {}: would write {} over the part {} (name another output)",
+                out.display(),
+                p.display(),
+                name(i)
+            )));
+        }
+        crate::film::png_io::check_writable(p).map_err(MergeError::Input)?;
     }
     let sums: Vec<&SampleSums> = parts.iter().map(|p| &p.sums).collect();
     let pixels = first.width as usize * first.height as usize;
@@ -275,7 +316,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         ("merged_parts", parts.len().to_string()),
     ]);
     let exposure_ev = first.get("exposure_ev").and_then(|v| v.parse().ok()).unwrap_or(0.0);
-    write_images_with(&film, out, &meta, exposure_ev).map_err(CliError::failure)?;
+    write_images_with(&film, out, &meta, exposure_ev).map_err(MergeError::Failure)?;
     Ok(MergeReport {
         exr,
         png,
@@ -288,6 +329,11 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
         render_seconds,
         merge_seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// Whether `a` and `b` name one file (the same path, or the same file once resolved).
+fn same_file(a: &Path, b: &Path) -> bool {
+    a == b || matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
 }
 
 /// Describes ranges for a warning: `samples 16..32; samples 48..64`.
