@@ -1,5 +1,7 @@
 //! Helpers shared by the end-to-end tests of the `dusk` binary.
 
+pub mod fuzz;
+
 use std::process::{Command, Output};
 
 /// Runs the `dusk` binary with `args`.

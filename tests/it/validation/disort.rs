@@ -89,7 +89,7 @@ wavelength_nm = 550.0
 /// cores) every line agreed with DISORT within 0.07 %, the deviations' rms 0.96 standard errors.
 #[test]
 fn plane_parallel_slab_matches_disort() {
-    let csv = include_str!("data/disort/reference.csv");
+    let csv = include_str!("../../data/disort/reference.csv");
     let mut lines = csv.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |name: &str| {

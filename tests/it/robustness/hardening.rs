@@ -4,9 +4,7 @@
 //! before any work. Each case here failed before the fix (hung, aborted, exited 0 or 1, wrote
 //! files, or printed several lines).
 
-mod common;
-
-use common::{dusk, files_in, stderr};
+use crate::common::{dusk, files_in, stderr};
 use dusk::film::exr_io::{read_exr_channels, read_exr_metadata};
 use std::path::Path;
 use std::process::Output;

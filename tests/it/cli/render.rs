@@ -4,8 +4,7 @@
 use dusk::film::exr_io::{read_exr_channels, read_exr_metadata};
 use std::path::Path;
 
-mod common;
-use common::{dusk, stderr};
+use crate::common::{dusk, stderr};
 
 fn files_in(dir: &Path) -> Vec<String> {
     std::fs::read_dir(dir)

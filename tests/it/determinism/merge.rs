@@ -14,8 +14,7 @@ use dusk::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-mod common;
-use common::{dusk, stderr};
+use crate::common::{dusk, stderr};
 
 fn scene(extra: &[&str]) -> Scene {
     let mut o: Vec<String> = ["camera.width=12", "camera.height=6", "render.spp=64"]

@@ -6,8 +6,7 @@
 //! and render. Never a panic; every error is one line; every accepted scene's radiance is finite
 //! and non-negative.
 
-#[path = "common/fuzz.rs"]
-mod fuzz;
+use crate::common::fuzz;
 
 use fuzz::{ExrOutcome, SceneOutcome, exr_input, inputs, scene_input};
 use proptest::prelude::*;

@@ -3,8 +3,7 @@
 
 use std::path::Path;
 
-mod common;
-use common::{dusk, stderr};
+use crate::common::{dusk, stderr};
 
 /// A cheap sweep: fig8's full atmosphere, coarse precision, small frames.
 const CHEAP: [&str; 10] = [

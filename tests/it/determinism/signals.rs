@@ -3,9 +3,7 @@
 //! that many spp — and exits 130 (143); a signal outside the render's passes, or a second
 //! one, exits at once leaving the previous outputs and no temporaries.
 
-mod common;
-
-use common::{dusk, files_in, stderr};
+use crate::common::{dusk, files_in, stderr};
 use dusk::film::exr_io::{read_exr_channels, read_exr_metadata};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};

@@ -1,8 +1,7 @@
 //! Inputs the fuzzers found, kept in `tests/data/fuzz/{scene,exr}` and replayed through the
 //! targets' logic; and the EXR reader bug they pointed at, checked on its own.
 
-#[path = "common/fuzz.rs"]
-mod fuzz;
+use crate::common::fuzz;
 
 use dusk::film::exr_io::{read_exr_all_channels, read_exr_channels, read_exr_rgb};
 use dusk::film::partial::read_partial_exr;

@@ -1,0 +1,4 @@
+//! The same bits for any split into parts and any interruption by a signal.
+
+mod merge;
+mod signals;
