@@ -46,6 +46,8 @@ pub mod sampling;
 pub mod scene;
 pub mod spectral;
 pub mod study;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;
 pub mod twilight;
 pub mod world;
 

@@ -1,11 +1,12 @@
-//! Random streams, warps from the unit square, and (in tests) the shared chi-square helper.
+//! Random streams and warps from the unit square.
 
 pub mod estimate;
 pub mod rng;
-#[cfg(test)]
-pub mod testing;
 pub mod warp;
 
+/// The chi-square helper ([`crate::testing::chi2`]) under the name the samplers' unit tests use.
+#[cfg(test)]
+pub use crate::testing::chi2 as testing;
 pub use rng::Stream;
 
 use serde::{Deserialize, Serialize};

@@ -1,21 +1,14 @@
 //! Multiple scattering: agreement with single scattering at max depth 1, the light MIS at the
 //! depth cut, and the ozone-blue twilight zenith (DISORT's plane-parallel check is in
-//! `tests/disort.rs`).
+//! `validation::disort`).
 
 use dusk::probe::probe;
 use dusk::scene::Scene;
+use dusk::testing::{LINES, against, against_values, welch};
 
-/// Lines of sight: star elevation, camera altitude, view elevation, view azimuth. All lit.
-const LINES: [(f64, f64, f64, f64); 8] = [
-    (30.0, 1.0, 20.0, 90.0),
-    (30.0, 1.0, 10.0, 180.0),
-    (-5.711, 1.0, 5.0, 0.0),
-    (-5.711, 1.0, 20.0, 90.0),
-    (-5.711, 10_000.0, 2.0, 0.0),
-    (-5.711, 400_000.0, -19.0, 0.0),
-    (-5.711, 400_000.0, -19.5, 90.0),
-    (-12.0, 1.0, 5.0, 0.0),
-];
+/// The lines of [`LINES`] the depth-one check runs (all lit): by day, at dusk from the ground,
+/// 10 km and 400 km (two through the limb), and at −12°.
+const DEPTH_ONE_LINES: [usize; 8] = [1, 2, 3, 4, 6, 8, 14, 11];
 
 /// The multiple-scattering integrator stopped after one event is the single-scattering
 /// estimator, sample for sample (the baseline with `shadow-aware`, the guided estimator with
@@ -24,7 +17,8 @@ const LINES: [(f64, f64, f64, f64); 8] = [
 /// tolerance (4σ) of at most 3 % of the value.
 #[test]
 fn depth_one_equals_single_scattering() {
-    for (i, &(star, alt, el, az)) in LINES.iter().enumerate() {
+    for (i, &k) in DEPTH_ONE_LINES.iter().enumerate() {
+        let (star, alt, el, az) = LINES[k];
         let base = vec![
             format!("star.elevation_deg={star}"),
             format!("camera.altitude_m={alt}"),
@@ -85,51 +79,6 @@ fn depth_one_equals_single_scattering() {
             b.stderr
         );
     }
-}
-
-/// Welch's test of two independent estimates: |a − b| < 4 √(σa² + σb²).
-fn welch(a: &dusk::probe::ProbeResult, b: &dusk::probe::ProbeResult) -> f64 {
-    (a.radiance - b.radiance) / (a.stderr.powi(2) + b.stderr.powi(2)).sqrt()
-}
-
-/// A technique's estimate `g` (named `name`) against a reference estimate `base` (named
-/// `base_name`) on the line `line`: printed, and a failure's message where Welch's |t| ≥ 4 or
-/// 4σ of the difference is more than `most` of the reference's value (or that is not positive).
-fn against(
-    line: &str,
-    name: &str,
-    g: &dusk::probe::ProbeResult,
-    base_name: &str,
-    base: &dusk::probe::ProbeResult,
-    most: f64,
-) -> Option<String> {
-    against_values(
-        line,
-        name,
-        (g.radiance, g.stderr),
-        base_name,
-        (base.radiance, base.stderr),
-        most,
-    )
-}
-
-/// [`against`] for two (mean, standard error) pairs.
-fn against_values(
-    line: &str,
-    name: &str,
-    (g, sg): (f64, f64),
-    base_name: &str,
-    (b, sb): (f64, f64),
-    most: f64,
-) -> Option<String> {
-    let t = (g - b) / (sg * sg + sb * sb).sqrt();
-    let resolution = 4.0 * (sg * sg + sb * sb).sqrt() / b;
-    let msg = format!(
-        "{line}: {name} {g:.4e} ± {sg:.1e}, {base_name} {b:.4e} ± {sb:.1e} (t = {t:.2}, 4σ {:.1} %)",
-        100.0 * resolution
-    );
-    println!("{msg}");
-    (t.abs() >= 4.0 || !(b > 0.0 && resolution <= most)).then_some(msg)
 }
 
 /// The light MIS (NEE weighted against phase-sampled escapes into the star) is unbiased also

@@ -1,4 +1,4 @@
-//! The shared chi-square goodness-of-fit helper for every sampler in the crate (test-only).
+//! The shared chi-square goodness-of-fit helper for every sampler in the crate.
 //!
 //! Method as in Mitsuba 3's `chi2.py` and pbrt-v4's `bsdfs_test.cpp` (formulas.md §7):
 //! histogram the samples on a rectangular grid over the sampler's domain, integrate the
