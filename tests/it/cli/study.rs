@@ -1,5 +1,6 @@
 //! The study commands on a tiny scene: files, CSV columns, summary keys, and MAE falling with spp.
 
+use dusk::film::exr_io::read_exr_channels;
 use std::process::Command;
 
 fn dusk(args: &[&str]) -> std::process::Output {
@@ -106,10 +107,22 @@ fn compare_writes_panels_and_one_exr_per_technique() {
     }
     let entries: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
-    for e in entries.as_array().unwrap() {
-        let secs = e["seconds"].as_f64().unwrap();
-        assert!((0.15..3.0).contains(&secs), "{e}");
-        assert!(e["mae"].as_f64().unwrap() > 0.0);
+    // One entry per technique, in order, each describing the image written under its name:
+    // the EXR's per-pixel sample count is the entry's spp, and its errors are positive with
+    // RMSE ≥ MAE (a mean of squares bounds the square of the mean).
+    let entries = entries.as_array().unwrap();
+    let names: Vec<&str> = entries.iter().map(|e| e["technique"].as_str().unwrap()).collect();
+    assert_eq!(names, ["nds", "shadow-aware"]);
+    for e in entries {
+        let spp = e["spp"].as_u64().unwrap();
+        assert!(spp >= 1, "{e}");
+        let exr = out.join(format!("{}.exr", e["technique"].as_str().unwrap()));
+        let n = &read_exr_channels(&exr, &["spp"]).unwrap()[0];
+        assert_eq!(n.len(), 144, "{e}");
+        assert!(n.iter().all(|&v| v as u64 == spp), "{e}: the EXR's spp {:?}", &n[..3]);
+        let (mae, rmse) = (e["mae"].as_f64().unwrap(), e["rmse"].as_f64().unwrap());
+        assert!(mae > 0.0 && rmse >= mae && rmse.is_finite(), "{e}");
+        assert!(e["seconds"].as_f64().unwrap() > 0.0, "{e}");
     }
     let o = dusk(&["compare", "--samplers", "nds,warp", "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
