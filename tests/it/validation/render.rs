@@ -7,6 +7,11 @@ use dusk::math::quadrature::gauss_legendre;
 use dusk::render::render;
 use dusk::scene::Scene;
 
+/// The number of scene files shipped in `scenes/` (update it with the files).
+const SHIPPED_SCENES: usize = 19;
+
+/// Each shipped scene renders at 8 × 4 px and 4 spp: every pixel has its 4 samples and finite
+/// values, and no image is black.
 #[test]
 fn every_scene_file_renders() {
     let mut n = 0;
@@ -34,7 +39,8 @@ fn every_scene_file_renders() {
             n += 1;
         }
     }
-    assert!(n >= 5, "only {n} scenes");
+    // Every shipped scene, not some: a scene added, removed or skipped changes the count.
+    assert_eq!(n, SHIPPED_SCENES, "scenes/*.toml rendered");
 }
 
 /// The 4 × 3 monochromatic pinhole scene of the pixel tests (narrow field of view, fig5's
