@@ -18,8 +18,8 @@
 //! is at most 8 (beyond, a thick layer's far end can hold most of the integral at a probability
 //! the samplers' e^{−τ} distances reach too rarely for a standard error to show; the reference
 //! was right there, by an independent brute force). The product
-//! sampler's tail was too heavy for 1024 samples to show — see the notes. 500 scenes by default; `cargo test --profile ci --test
-//! random_scenes -- --ignored` draws 10 000 (`DUSK_RANDOM_SCENES=n` sets each test's count).
+//! sampler's tail was too heavy for 1024 samples to show — see the notes. 500 scenes by default; the slow tier (`cargo test --profile ci --
+//! --ignored`) draws 10 000 (`DUSK_RANDOM_SCENES=n` sets each test's count).
 
 use dusk::integrator::reference::{DiskRule, reference_single};
 use dusk::integrator::{Integrator, PathSpectra};
@@ -393,16 +393,16 @@ fn more_random_valid_scenes_are_finite_nonnegative_and_agree_with_the_reference(
     run(250, 2);
 }
 
-/// The slow suite, 10 000 scenes in two halves: `cargo test --profile ci --test random_scenes --
-/// --ignored`.
+/// The slow suite, 10 000 scenes in two halves (the slow tier: `cargo test --profile ci --
+/// --ignored`, run by `.ci/run`).
 #[test]
-#[ignore]
+#[ignore = "slow: 5 000 random scenes"]
 fn five_thousand_random_valid_scenes() {
     run(5_000, 3);
 }
 
 #[test]
-#[ignore]
+#[ignore = "slow: 5 000 more random scenes"]
 fn five_thousand_more_random_valid_scenes() {
     run(5_000, 4);
 }
