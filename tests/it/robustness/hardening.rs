@@ -4,9 +4,7 @@
 //! before any work. Each case here failed before the fix (hung, aborted, exited 0 or 1, wrote
 //! files, or printed several lines).
 
-mod common;
-
-use common::{dusk, files_in, stderr};
+use crate::common::{dusk, files_in, stderr};
 use dusk::film::exr_io::{read_exr_channels, read_exr_metadata};
 use std::path::Path;
 use std::process::Output;
@@ -168,7 +166,7 @@ fn hostile_flags_and_values_exit_2_with_one_line() {
 
 /// A 4×2 render into `dir/name` (EXR and PNG).
 fn tiny_render(dir: &Path, name: &str, seed: &str) {
-    common::render_fig5(&dir.join(name), (4, 2), 2, &["--seed", seed]);
+    crate::common::render_fig5(&dir.join(name), (4, 2), 2, &["--seed", seed]);
 }
 
 /// 5, 6: an output that cannot be written as a whole is refused before rendering and replaces

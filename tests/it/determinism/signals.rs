@@ -3,9 +3,7 @@
 //! that many spp — and exits 130 (143); a signal outside the render's passes, or a second
 //! one, exits at once leaving the previous outputs and no temporaries.
 
-mod common;
-
-use common::{dusk, endless_render, files_in, kill, spawn, stderr};
+use crate::common::{dusk, endless_render, files_in, kill, spawn, stderr};
 use dusk::film::exr_io::{read_exr_channels, read_exr_metadata};
 use std::path::Path;
 use std::time::Duration;

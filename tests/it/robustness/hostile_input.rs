@@ -2,9 +2,9 @@
 //! degenerate sweeps, blocked or stale outputs, signals during the write, merges over their
 //! own inputs or across builds, and the right words in polar night.
 
-mod common;
 
-use common::{dusk, endless_render, files_in, kill, stderr};
+
+use crate::common::{dusk, endless_render, files_in, kill, stderr};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Duration;
@@ -169,7 +169,7 @@ fn a_shorter_sweep_removes_the_stale_frames() {
 /// Renders part `i` of 2 of a tiny fig5 into `dir/name.exr`.
 fn part(dir: &Path, name: &str, i: u32) -> PathBuf {
     let p = dir.join(name);
-    common::render_fig5(&p, (8, 4), 8, &["--part", &format!("{i}/2")]);
+    crate::common::render_fig5(&p, (8, 4), 8, &["--part", &format!("{i}/2")]);
     p.with_extension("exr")
 }
 
