@@ -115,12 +115,15 @@ fn sighup_and_sigquit_leave_no_temporary() {
     assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
 }
 
-/// Item 5: a place without a date would be ignored: refused.
+/// Item 5: a place without a date would be ignored: refused (clap itself let `--lat` and
+/// `--lon` through beside an elevation flag such as `--to`).
 #[test]
 fn a_place_without_a_date_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("tw");
     for extra in [
+        &["--lat", "60", "--lon", "10", "--to", "-1"][..],
+        &["--lat", "60", "--lon", "10", "--from", "0", "--to", "-1", "--step", "1"][..],
         &["--lat", "60", "--lon", "10"][..],
         &["--lat", "60"][..],
         &["--alt", "100"][..],

@@ -155,26 +155,9 @@ fn describe_missing(missing: &[(u64, u64)], spp: u64, n: Option<u32>) -> String 
         .join("; ")
 }
 
-/// Merges partial EXRs into `out` (`PATH.exr`, `PATH.png`). Parts must come from one render
-/// (same dusk version and build, image size, seed, spp and scene hash) and be disjoint, and
-/// the output must not be one of them; a part that is
-/// missing is an error naming its range unless `allow_partial`, which merges what is there
-/// (reported in [`MergeReport::missing`]). Input errors name the offending file; the
-/// output is written to temporary names and renamed, so nothing half-written is left.
-pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<MergeReport, MergeError> {
-    let start = std::time::Instant::now();
-    if paths.is_empty() {
-        return Err(MergeError::Input(
-            "dusk merge: name at least one part (a partial EXR)".to_string(),
-        ));
-    }
-    let parts: Vec<Partial> = paths
-        .iter()
-        .map(|p| read_partial_exr(p))
-        .collect::<Result<_, _>>()
-        .map_err(MergeError::Input)?;
-
-    // One render: every part agrees with the first.
+/// Checks that every part agrees with the first on what makes one render: dusk version and
+/// build, image size, seed, spp, scene hash and layers; the error names the file that differs.
+fn check_one_render(paths: &[PathBuf], parts: &[Partial]) -> Result<(), MergeError> {
     let first = &parts[0];
     let name = |i: usize| paths[i].display().to_string();
     let field = |p: &Partial, k: &str| p.get(k).unwrap_or("(none)").to_string();
@@ -212,6 +195,33 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<Merge
             }
         }
     }
+    Ok(())
+}
+
+/// Merges partial EXRs into `out` (`PATH.exr`, `PATH.png`). Parts must come from one render
+/// (same dusk version and build, image size, seed, spp and scene hash) and be disjoint, and
+/// the output must not be one of them; a part that is
+/// missing is an error naming its range unless `allow_partial`, which merges what is there
+/// (reported in [`MergeReport::missing`]). Input errors name the offending file; the
+/// output is written to temporary names and renamed, so nothing half-written is left.
+pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool) -> Result<MergeReport, MergeError> {
+    let start = std::time::Instant::now();
+    if paths.is_empty() {
+        return Err(MergeError::Input(
+            "dusk merge: name at least one part (a partial EXR)".to_string(),
+        ));
+    }
+    let parts: Vec<Partial> = paths
+        .iter()
+        .map(|p| read_partial_exr(p))
+        .collect::<Result<_, _>>()
+        .map_err(MergeError::Input)?;
+
+    // One render: every part agrees with the first.
+    check_one_render(paths, &parts)?;
+    let first = &parts[0];
+    let name = |i: usize| paths[i].display().to_string();
+    let field = |p: &Partial, k: &str| p.get(k).unwrap_or("(none)").to_string();
     let render_spp: u64 = field(first, "spp").parse().map_err(|_| {
         MergeError::Input(format!(
             "{}: dusk.spp {:?} is not a sample count",
