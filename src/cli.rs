@@ -10,6 +10,7 @@ pub mod twilight;
 use clap::{Args, Parser, Subcommand};
 use dusk::distance::DistanceSamplerKind;
 use dusk::integrator::{IntegratorKind, MsEstimator};
+use dusk::scene::{Scene, SceneError, SceneFile};
 use std::path::PathBuf;
 
 /// dusk: a spectral path tracer for planetary atmospheres at twilight.
@@ -131,26 +132,32 @@ pub struct SceneArgs {
 }
 
 impl SceneArgs {
-    /// The `--set` list with the dedicated flags folded in (a deprecated flag's warning goes to
-    /// stderr here, once per command).
-    pub fn overrides(&self) -> Vec<String> {
-        let mut o = self.set.clone();
+    /// Writes the dedicated flags into the scene's description (after `--set`, so a flag wins
+    /// over a `--set` of the same key); a deprecated flag's warning goes to stderr here.
+    pub fn apply(&self, d: &mut SceneFile) {
         if self.sampler.is_some() {
             eprintln!("warning: --sampler is deprecated; use --distance");
         }
         if let Some(s) = self.distance.or(self.sampler) {
-            o.push(format!("render.distance={}", s.name()));
+            d.render.distance = s;
         }
         if let Some(s) = self.seed {
-            o.push(format!("render.seed={s}"));
+            d.render.seed = s;
         }
         if let Some(i) = self.integrator {
-            o.push(format!("render.integrator={}", i.name()));
+            d.render.integrator = i;
         }
-        if let Some(d) = self.max_depth {
-            o.push(format!("render.max_depth={d}"));
+        if let Some(m) = self.max_depth {
+            d.render.max_depth = m;
         }
-        o
+    }
+
+    /// Loads the scene with `--set` and the flags applied, then `edit` (a command's own flags).
+    pub fn load_with(&self, edit: impl FnOnce(&mut SceneFile)) -> Result<Scene, SceneError> {
+        Scene::load_edited(self.scene.as_deref(), &self.set, |d| {
+            self.apply(d);
+            edit(d);
+        })
     }
 }
 

@@ -151,10 +151,15 @@ pub(crate) fn warn(scene: &Scene) {
 }
 
 pub(crate) fn load(args: &SceneArgs) -> Result<Scene, CliError> {
+    load_with(args, |_| {})
+}
+
+/// [`load`], with a command's own flags written into the description by `edit`.
+pub(crate) fn load_with(args: &SceneArgs, edit: impl FnOnce(&mut dusk::scene::SceneFile)) -> Result<Scene, CliError> {
     if let Some(t) = args.threads {
         set_threads(t)?;
     }
-    let scene = Scene::load(args.scene.as_deref(), &args.overrides()).map_err(|e| CliError::input(e.0))?;
+    let scene = args.load_with(edit).map_err(|e| CliError::input(e.0))?;
     warn(&scene);
     Ok(scene)
 }

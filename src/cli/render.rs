@@ -40,20 +40,23 @@ pub fn run_render(a: RenderArgs) -> Result<(), CliError> {
     if let Some(t) = a.scene.threads {
         set_threads(t)?;
     }
-    let mut overrides = a.scene.overrides();
-    if let Some(s) = a.spp {
-        overrides.push(format!("render.spp={s}"));
-    }
-    if let Some(w) = a.width {
-        overrides.push(format!("camera.width={w}"));
-    }
-    if let Some(h) = a.height {
-        overrides.push(format!("camera.height={h}"));
-    }
     if let Some(out) = &a.out {
         check_out(out)?;
     }
-    let scene = Scene::load(a.scene.scene.as_deref(), &overrides).map_err(|e| CliError::input(e.0))?;
+    let scene = a
+        .scene
+        .load_with(|d| {
+            if let Some(s) = a.spp {
+                d.render.spp = s;
+            }
+            if let Some(w) = a.width {
+                d.camera.width = w;
+            }
+            if let Some(h) = a.height {
+                d.camera.height = h;
+            }
+        })
+        .map_err(|e| CliError::input(e.0))?;
     warn(&scene);
     let spp = scene.render.spp;
     if let Some(range) = sample_range(&a, spp)? {

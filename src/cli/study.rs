@@ -2,20 +2,20 @@
 //! inputs and prints their tables.
 
 use crate::cli::{CompareArgs, ConvergeArgs, StudyArgs};
-use crate::{CliError, load, prepare_dir};
+use crate::{CliError, load_with, prepare_dir};
 use dusk::scene::Scene;
 
 /// The study's scene at its requested size, and its samplers.
 fn study_setup(s: &StudyArgs) -> Result<(Scene, Vec<dusk::distance::DistanceSamplerKind>), CliError> {
     let samplers = dusk::study::parse_samplers(&s.samplers).map_err(CliError::input)?;
-    let mut a = s.scene.clone();
-    if let Some(w) = s.width {
-        a.set.push(format!("camera.width={w}"));
-    }
-    if let Some(h) = s.height {
-        a.set.push(format!("camera.height={h}"));
-    }
-    let scene = load(&a)?;
+    let scene = load_with(&s.scene, |d| {
+        if let Some(w) = s.width {
+            d.camera.width = w;
+        }
+        if let Some(h) = s.height {
+            d.camera.height = h;
+        }
+    })?;
     // Everything about the inputs and the output directory is checked before any work.
     if let Some(r) = &s.reference {
         dusk::study::reference_image::read_reference(&scene, r).map_err(CliError::input)?;

@@ -9,18 +9,39 @@ impl Scene {
     /// Loads a scene file (or the built-in default when `path` is `None`) and applies
     /// `key=value` overrides.
     pub fn load(path: Option<&Path>, overrides: &[String]) -> Result<Scene, SceneError> {
+        Scene::load_edited(path, overrides, |_| {})
+    }
+
+    /// [`Scene::load`], then a typed `edit` of the description before it is validated and
+    /// built (once): the command line's flags (`--spp`, `--seed`, …) after its `--set` list.
+    pub fn load_edited(
+        path: Option<&Path>,
+        overrides: &[String],
+        edit: impl FnOnce(&mut SceneFile),
+    ) -> Result<Scene, SceneError> {
         let (source, text) = match path {
             None => (DEFAULT_SCENE_NAME.to_string(), DEFAULT_SCENE.to_string()),
             Some(p) => (p.display().to_string(), read_scene_file(p)?),
         };
-        Scene::from_str(&source, &text, overrides)
+        Scene::from_str_edited(&source, &text, overrides, edit)
     }
 
     /// Parses scene text; `source` names it in messages.
     pub fn from_str(source: &str, text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+        Scene::from_str_edited(source, text, overrides, |_| {})
+    }
+
+    /// [`Scene::from_str`] with a typed `edit` applied after the overrides.
+    pub fn from_str_edited(
+        source: &str,
+        text: &str,
+        overrides: &[String],
+        edit: impl FnOnce(&mut SceneFile),
+    ) -> Result<Scene, SceneError> {
         let value: toml::Table =
             toml::from_str(text).map_err(|e| SceneError(format!("{source}: {}", one_line(&e.to_string()))))?;
-        let (file, deprecated) = file_with_overrides(source, value, overrides)?;
+        let (mut file, deprecated) = file_with_overrides(source, value, overrides)?;
+        edit(&mut file);
         let mut scene = Scene::build(source, file)?;
         scene.deprecated = deprecated;
         Ok(scene)

@@ -127,11 +127,15 @@ pub fn with_night_sky(base: &Scene) -> Result<Scene, String> {
     if base.file_night().is_some() {
         return Ok(base.clone());
     }
-    let mut night = vec!["night.background=true".to_string()];
-    if base.top_altitude_m() >= crate::scene::preset::AIRGLOW_TOP_M {
-        night.push("night.airglow=true".to_string());
-    }
-    base.with_changes(&[], &night).map_err(|e| e.to_string())
+    let airglow = base.top_altitude_m() >= crate::scene::preset::AIRGLOW_TOP_M;
+    base.edit(|d| {
+        d.night = Some(crate::scene::NightSection {
+            background: true,
+            airglow,
+            ..Default::default()
+        })
+    })
+    .map_err(|e| e.to_string())
 }
 
 /// Measures one step of the sweep on `scene` (the star already placed).

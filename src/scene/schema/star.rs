@@ -94,7 +94,7 @@ pub struct LightSection {
 }
 
 /// `[night]`
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NightSection {
     /// Add the airglow layers (`crate::atmosphere::models::airglow_constituents`). Default false.
@@ -112,6 +112,18 @@ pub struct NightSection {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub background_v_mag_arcsec2: Option<f64>,
 }
+/// The defaults of an empty `[night]` table (the serde defaults above).
+impl Default for NightSection {
+    fn default() -> Self {
+        NightSection {
+            airglow: false,
+            airglow_scale: one(),
+            background: false,
+            background_v_mag_arcsec2: None,
+        }
+    }
+}
+
 fn one() -> f64 {
     1.0
 }

@@ -2,8 +2,6 @@
 //! degenerate sweeps, blocked or stale outputs, signals during the write, merges over their
 //! own inputs or across builds, and the right words in polar night.
 
-
-
 use crate::common::{dusk, endless_render, files_in, kill, stderr};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

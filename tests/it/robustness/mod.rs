@@ -3,5 +3,5 @@
 mod fuzz_replay;
 mod fuzz_smoke;
 mod hardening;
-mod random_scenes;
 mod hostile_input;
+mod random_scenes;
