@@ -4,9 +4,6 @@ pub mod estimate;
 pub mod rng;
 pub mod warp;
 
-/// The chi-square helper ([`crate::testing::chi2`]) under the name the samplers' unit tests use.
-#[cfg(test)]
-pub use crate::testing::chi2 as testing;
 pub use rng::Stream;
 
 use serde::{Deserialize, Serialize};
@@ -33,3 +30,7 @@ impl PixelSampler {
         }
     }
 }
+
+#[cfg(test)]
+/// The test kit's chi-square helper, under the name the samplers' unit tests use.
+pub use crate::testing::chi2 as testing;
