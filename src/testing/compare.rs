@@ -4,6 +4,33 @@
 
 use crate::probe::ProbeResult;
 
+/// How much of a statistical validation's full run a test tier does. The fast tier (the
+/// README's test command) takes `1/divisor` of the paths under bounds `√divisor` times as wide
+/// (4σ grows by as much), so a comparison keeps its power relative to its noise; the slow tier
+/// (`#[ignore = "slow: …"]`, run by `.ci/run`) takes all of them under the full bounds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Power {
+    /// The share of the full run's paths taken is `1/divisor` (≥ 1).
+    pub divisor: u64,
+}
+
+/// The fast tier: a quarter of the paths, bounds twice as wide.
+pub const FAST: Power = Power { divisor: 4 };
+/// The slow tier: the full run.
+pub const FULL: Power = Power { divisor: 1 };
+
+impl Power {
+    /// The paths of a run of `n` at full power (at least 1).
+    pub fn paths(self, n: u64) -> u64 {
+        (n / self.divisor).max(1)
+    }
+
+    /// A bound `most` at full power (on 4σ relative to the value), widened by `√divisor`.
+    pub fn bound(self, most: f64) -> f64 {
+        most * (self.divisor as f64).sqrt()
+    }
+}
+
 /// Welch's t of two independent estimates: `(a − b) / √(σa² + σb²)`.
 pub fn welch(a: &ProbeResult, b: &ProbeResult) -> f64 {
     (a.radiance - b.radiance) / (a.stderr.powi(2) + b.stderr.powi(2)).sqrt()
@@ -55,6 +82,13 @@ mod tests {
 
     /// Testing the test: equal means agree, a bias of 5σ of the difference fails, and so does
     /// a comparison whose 4σ is above the bound asked for (it could not have seen a bias).
+    #[test]
+    fn power_scales_paths_and_bounds_together() {
+        assert_eq!((FULL.paths(400_000), FULL.bound(0.03)), (400_000, 0.03));
+        assert_eq!((FAST.paths(400_000), FAST.bound(0.03)), (100_000, 0.06));
+        assert_eq!(FAST.paths(3), 1);
+    }
+
     #[test]
     fn against_fails_on_a_bias_and_on_too_little_power() {
         let base = (1.0, 0.003);

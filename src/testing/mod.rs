@@ -4,7 +4,8 @@
 //! itself); never part of a normal build.
 //!
 //! - [`chi2`]: the chi-square goodness-of-fit test every sampler passes;
-//! - [`compare`]: Welch's test between two independent estimates, with a power bound;
+//! - [`compare`]: Welch's test between two independent estimates, with a power bound, and the
+//!   [`Power`] of a test tier;
 //! - [`scenes`]: the lines of sight and the scenes the estimator tests share.
 
 pub mod chi2;
@@ -12,5 +13,5 @@ pub mod compare;
 pub mod scenes;
 
 pub use chi2::{Chi2, sidak_alpha};
-pub use compare::{against, against_values, welch};
+pub use compare::{FAST, FULL, Power, against, against_values, welch};
 pub use scenes::{LINES, fig8, line_ray, line_scene};

@@ -1,5 +1,5 @@
 //! The logic of the two fuzz targets (`fuzz/fuzz_targets/scene.rs`, `exr.rs`), shared with the
-//! normal test suite (`tests/fuzz_smoke.rs`, `tests/fuzz_regressions.rs`), which replays the
+//! normal test suite (`tests/it/robustness/fuzz_smoke.rs`, `fuzz_replay.rs`), which replays the
 //! corpus and the minimised crashes through it without a nightly toolchain.
 //!
 //! Each function panics exactly when it finds a bug: a panic inside dusk, a multi-line error

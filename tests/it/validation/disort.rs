@@ -6,8 +6,10 @@ use dusk::scene::Scene;
 
 /// Top of the slab (m).
 const TOP_M: f64 = 10_000.0;
-/// Standard error aimed at, relative to the radiance.
+/// Standard error aimed at, relative to the radiance, at full power (the slow tier).
 const TARGET_RELATIVE_STDERR: f64 = 1e-3;
+/// The same in the fast tier: 4σ is then about 0.8 % of the value.
+const FAST_RELATIVE_STDERR: f64 = 2e-3;
 /// Samples of the pilot run that sizes each line of sight's run.
 const PILOT_SAMPLES: u64 = 16_384;
 /// Fewest samples for one line of sight: short runs underestimate the standard error when a
@@ -84,11 +86,24 @@ wavelength_nm = 550.0
 /// absorbing Henyey-Greenstein aerosol (g = 0.76, τ ∝ λ^−1.3) at 450 and 650 nm over a black
 /// and an albedo-0.3 ground; five lines of sight each, from the ground looking up (away from
 /// the star's disk, which DISORT leaves out) and from above the slab looking down. Each must
-/// agree within 0.1 % plus 4 standard errors, with standard errors of about 0.1 % (a pilot
+/// agree within 0.1 % plus 4 standard errors, with standard errors of about 0.2 % (a pilot
 /// run sizes each line's run). With TARGET_RELATIVE_STDERR = 4e-4 (about 15 minutes on two
 /// cores) every line agreed with DISORT within 0.07 %, the deviations' rms 0.96 standard errors.
 #[test]
 fn plane_parallel_slab_matches_disort() {
+    slab_matches_disort(FAST_RELATIVE_STDERR);
+}
+
+/// [`plane_parallel_slab_matches_disort`] with standard errors of about 0.1 %.
+#[test]
+#[ignore = "slow: DISORT at full power (0.1 % standard errors)"]
+fn plane_parallel_slab_matches_disort_at_full_power() {
+    slab_matches_disort(TARGET_RELATIVE_STDERR);
+}
+
+/// Every line of the DISORT table against dusk, each run sized for a standard error of
+/// `target` relative to the radiance.
+fn slab_matches_disort(target: f64) {
     let csv = include_str!("../../data/disort/reference.csv");
     let mut lines = csv.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -135,11 +150,11 @@ fn plane_parallel_slab_matches_disort() {
             ];
             Scene::from_str("disort-slab.toml", &text, &overrides).unwrap_or_else(|e| panic!("{line}: {e}"))
         };
-        // A pilot run sizes the run for a standard error of ~0.1 %; both have seeds of their
+        // A pilot run sizes the run for a standard error of `target`; both have seeds of their
         // own (the cases' Monte Carlo errors are independent, and the run's estimate does not
         // depend on the pilot's samples, only its length).
         let pilot = probe(&scene(1000 + n), el, az, wl, PILOT_SAMPLES);
-        let ratio = pilot.stderr / (TARGET_RELATIVE_STDERR * pilot.radiance);
+        let ratio = pilot.stderr / (target * pilot.radiance);
         let samples = ((1.2 * ratio * ratio * PILOT_SAMPLES as f64).ceil() as u64)
             .clamp(MIN_SAMPLES, MAX_SAMPLES)
             .next_multiple_of(4096);

@@ -4,7 +4,7 @@
 
 use dusk::probe::probe;
 use dusk::scene::Scene;
-use dusk::testing::{LINES, against, against_values, welch};
+use dusk::testing::{FAST, FULL, LINES, Power, against, against_values, welch};
 
 /// The lines of [`LINES`] the depth-one check runs (all lit): by day, at dusk from the ground,
 /// 10 km and 400 km (two through the limb), and at −12°.
@@ -168,9 +168,20 @@ const TWILIGHT_LINES: [(f64, f64, f64, f64, u64, f64); 4] = [
 /// The star-directed direction mixture (one-sample MIS of the phase function with a lobe about
 /// the star) is unbiased: it agrees with the baseline (different seeds, Welch's t-test) on four
 /// lines of sight at dusk and in deep twilight, with the default α = 0.3, g = 0.9, and with a
-/// wide, frequent lobe (α = 0.6, g = 0.5) towards the star at dusk.
+/// wide, frequent lobe (α = 0.6, g = 0.5) towards the star at dusk. (A quarter of the paths,
+/// bounds twice as wide: the full run is the slow tier's.)
 #[test]
 fn star_directed_agrees_with_the_baseline() {
+    star_directed_against_the_baseline(FAST);
+}
+
+#[test]
+#[ignore = "slow: star-directed against the baseline at full power"]
+fn star_directed_agrees_with_the_baseline_at_full_power() {
+    star_directed_against_the_baseline(FULL);
+}
+
+fn star_directed_against_the_baseline(power: Power) {
     let path = std::path::Path::new("scenes/fig8.toml");
     let scene = |star: f64, alt: f64, seed: usize, extra: &[&str]| {
         let mut o = vec![
@@ -195,6 +206,7 @@ fn star_directed_agrees_with_the_baseline() {
     let mut failures = Vec::new();
     for (k, &(i, extra)) in cases.iter().enumerate() {
         let (star, alt, el, az, n, max_rel4) = TWILIGHT_LINES[i];
+        let (n, max_rel4) = (power.paths(n), power.bound(max_rel4));
         let base = probe(&scene(star, alt, 100 + k, &[]), el, az, 550.0, n);
         let sd = probe(&scene(star, alt, 200 + k, extra), el, az, 550.0, n);
         let t = welch(&sd, &base);
@@ -302,11 +314,23 @@ fn guided_scene(star: f64, alt: f64, seed: usize, extra: &[&str]) -> Scene {
 /// The guided estimators are unbiased: each technique alone and their combinations agree with
 /// the baseline (different seeds, Welch's t-test) on fourteen lines by day, at dusk and in deep
 /// twilight (two of them the ground), each technique on two lines or more, each line with enough
-/// paths that 4σ of the difference is at most 3 % of the value.
+/// paths that 4σ of the difference is at most 3 % of the value. (In the fast tier a quarter of
+/// the paths and at most 6 %.)
 #[test]
 fn guided_agrees_with_the_baseline() {
+    guided_against_the_baseline(FAST);
+}
+
+#[test]
+#[ignore = "slow: the guided estimators against the baseline at full power"]
+fn guided_agrees_with_the_baseline_at_full_power() {
+    guided_against_the_baseline(FULL);
+}
+
+fn guided_against_the_baseline(power: Power) {
     let mut failures = Vec::new();
     for (k, &(star, alt, el, az, n, n_base)) in GUIDED_LINES.iter().enumerate() {
+        let (n, n_base) = (power.paths(n), power.paths(n_base));
         let base = probe(
             &guided_scene(star, alt, 300 + k, &["render.ms_estimator=baseline"]),
             el,
@@ -317,7 +341,7 @@ fn guided_agrees_with_the_baseline() {
         let (name, sets) = TECHNIQUES[k % TECHNIQUES.len()];
         let g = probe(&guided_scene(star, alt, 400 + k, sets), el, az, 550.0, n);
         let line = format!("star {star}°, camera {alt} m, view ({el}°, {az}°)");
-        failures.extend(against(&line, name, &g, "baseline", &base, 0.03));
+        failures.extend(against(&line, name, &g, "baseline", &base, power.bound(0.03)));
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
@@ -364,9 +388,21 @@ fn rendered_line(scene: &Scene, el: f64, az: f64, spp: u32) -> [(f64, f64); 5] {
 /// Welch) on the pixel's green value, its single and multiple scattering, and its red and blue
 /// values, each with 4σ of the difference at most 3 % of the value. (A branch that restarts its
 /// spectral MIS ratios at 1 is not caught, and need not be: its weights are then the balance
-/// heuristic over the rest of the path, which still sum to 1 over the hero wavelengths.)
+/// heuristic over the rest of the path, which still sum to 1 over the hero wavelengths.) In the
+/// fast tier a quarter of the paths and at most 6 % (the restarted branch's t halves, to about
+/// 39).
 #[test]
 fn split_branches_carry_the_state_of_the_path() {
+    split_against_without(FAST);
+}
+
+#[test]
+#[ignore = "slow: splitting against no splitting at full power"]
+fn split_branches_carry_the_state_of_the_path_at_full_power() {
+    split_against_without(FULL);
+}
+
+fn split_against_without(power: Power) {
     let (star, alt, el, az) = (-12.0, 400_000.0, -19.5, 45.0);
     let alone = TECHNIQUES[6].1;
     assert_eq!(TECHNIQUES[6].0, "splitting");
@@ -377,13 +413,13 @@ fn split_branches_carry_the_state_of_the_path() {
         let refs: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
         guided_scene(star, alt, seed, &refs)
     };
-    let spp = 300_000 / 8;
+    let spp = power.paths(300_000) as u32 / 8;
     let split = rendered_line(&with(16, 1), el, az, spp);
     let plain = rendered_line(&with(0, 2), el, az, spp);
     let failures: Vec<String> = ["green", "single (green)", "multiple (green)", "red", "blue"]
         .iter()
         .enumerate()
-        .filter_map(|(k, part)| against_values(part, "split", split[k], "without", plain[k], 0.03))
+        .filter_map(|(k, part)| against_values(part, "split", split[k], "without", plain[k], power.bound(0.03)))
         .collect();
     assert!(failures.is_empty(), "{failures:#?}");
 }
@@ -450,9 +486,20 @@ fn a_wrong_guide_changes_the_variance_not_the_mean() {
 /// into its disk carry a share of the light), against the baseline (different seeds, Welch's
 /// t-test, 4σ of the difference at most 3 % of the value) towards the twilight star, in the
 /// sky between them, towards the second star and at the ground; and two large stars through
-/// forward-peaked scattering, where escapes into their disks matter (4σ at most 1.5 %).
+/// forward-peaked scattering, where escapes into their disks matter (4σ at most 1.5 %). In the
+/// fast tier a quarter of the paths under bounds twice as wide (6 % and 3 %).
 #[test]
 fn guided_agrees_with_the_baseline_under_two_lights() {
+    two_lights_against_the_baseline(FAST);
+}
+
+#[test]
+#[ignore = "slow: two lights against the baseline at full power"]
+fn guided_agrees_with_the_baseline_under_two_lights_at_full_power() {
+    two_lights_against_the_baseline(FULL);
+}
+
+fn two_lights_against_the_baseline(power: Power) {
     // View elevation and azimuth, the technique and its paths, the baseline's paths (whose
     // heavy tail towards the twilight star needs ten times as many as its error suggests).
     let lines: [(f64, f64, &str, u64, u64); 4] = [
@@ -473,10 +520,10 @@ fn guided_agrees_with_the_baseline_under_two_lights() {
             ];
             Scene::load(Some(std::path::Path::new("scenes/fig8.toml")), &o).unwrap()
         };
-        let base = probe(&scene(700 + k, "baseline"), el, az, 550.0, n_base);
-        let g = probe(&scene(800 + k, est), el, az, 550.0, n);
+        let base = probe(&scene(700 + k, "baseline"), el, az, 550.0, power.paths(n_base));
+        let g = probe(&scene(800 + k, est), el, az, 550.0, power.paths(n));
         let line = format!("two lights, view ({el}°, {az}°)");
-        failures.extend(against(&line, est, &g, "baseline", &base, 0.03));
+        failures.extend(against(&line, est, &g, "baseline", &base, power.bound(0.03)));
     }
     // Two stars of 10° radius seen through forward-peaked scattering (fig9's slab, g = 0.9,
     // free-flight NEE, two events), where the phase-sampled escapes into the disks carry a
@@ -496,15 +543,15 @@ fn guided_agrees_with_the_baseline_under_two_lights() {
         ];
         Scene::load(Some(std::path::Path::new("scenes/fig9.toml")), &o).unwrap()
     };
-    let base = probe(&scene(710, "baseline"), 20.0, 10.0, 550.0, 4_000_000);
-    let g = probe(&scene(810, "guided"), 20.0, 10.0, 550.0, 1_000_000);
+    let base = probe(&scene(710, "baseline"), 20.0, 10.0, 550.0, power.paths(4_000_000));
+    let g = probe(&scene(810, "guided"), 20.0, 10.0, 550.0, power.paths(1_000_000));
     failures.extend(against(
         "two disks, view (20°, 10°)",
         "guided",
         &g,
         "baseline",
         &base,
-        0.015,
+        power.bound(0.015),
     ));
     assert!(failures.is_empty(), "{failures:#?}");
 }

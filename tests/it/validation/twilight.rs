@@ -32,7 +32,7 @@ struct Point {
 fn measure(elevation: f64, budget: Budget) -> Point {
     let scene = Scene::load(
         Some(std::path::Path::new("scenes/fig8.toml")),
-        // The estimator `dusk twilight` uses (unbiased against the baseline: tests/multiple.rs).
+        // The estimator `dusk twilight` uses (unbiased against the baseline: validation::multiple).
         &[
             format!("star.elevation_deg={elevation}"),
             "render.ms_estimator=\"twilight\"".to_string(),
