@@ -160,9 +160,10 @@ fn complaint(path: &[Level], entry: &str) -> String {
 fn offered(message: &str) -> Vec<String> {
     if let Some(rest) = message.split("allowed are ").nth(1) {
         let list = rest.split(')').next().unwrap_or("");
+        let list = list.rsplit_once(" in `").map_or(list, |(list, _)| list);
         return list
             .split(',')
-            .map(|s| s.trim().to_owned())
+            .map(|s| s.trim().trim_matches('"').to_owned())
             .filter(|s| !s.is_empty())
             .collect();
     }
