@@ -111,7 +111,7 @@ pub struct SceneArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     /// Distance sampling technique: free-flight, nds, shadow-aware or shadow-aware-product
-    /// (overrides render.sampler).
+    /// (overrides render.distance).
     #[arg(long, value_parser = parse_sampler)]
     pub distance: Option<DistanceSamplerKind>,
     /// The old name of --distance (deprecated: a warning says so).
@@ -292,7 +292,7 @@ pub struct TwilightArgs {
     /// Use the geometric (unrefracted) position of the Sun in a date sweep.
     #[arg(long, requires = "date")]
     pub no_refraction: bool,
-    /// Multiple-scattering estimator of the sweep (overrides render.ms_estimator): auto (the
+    /// Multiple-scattering estimator of the sweep (overrides render.estimator): auto (the
     /// default: guided where the planet's shadow covers the sky, else baseline, step by step),
     /// baseline, star-directed, guided or twilight.
     #[arg(long, default_value = "auto", value_parser = MsEstimator::parse)]
@@ -368,7 +368,7 @@ pub struct CompareArgs {
     #[arg(long)]
     pub estimators: Option<String>,
     /// A named variant of the scene as a technique of its own, for an ablation:
-    /// `NAME:KEY=VALUE[;KEY=VALUE…]`, e.g. `df97:render.guide_distance_fraction=0.97`
+    /// `NAME:KEY=VALUE[;KEY=VALUE…]`, e.g. `df97:render.guide.distance_fraction=0.97`
     /// (repeatable; compared after the samplers, or after those of --estimators).
     #[arg(long)]
     pub variant: Vec<String>,
