@@ -59,7 +59,7 @@ fn scene_build(c: &mut Criterion) {
     let mut g = c.benchmark_group("night_scene_build");
     g.sample_size(20);
     for (name, t) in [("one-light", &one), ("sun-and-moon", &text)] {
-        let t = t.replace("ms_estimator = \"guided\"", "ms_estimator = \"baseline\"");
+        let t = t.replace("estimator = \"guided\"", "estimator = \"baseline\"");
         g.bench_function(name, |b| {
             b.iter(|| black_box(Scene::from_str("s.toml", &t, &[]).unwrap()))
         });

@@ -18,7 +18,7 @@ fn bench(c: &mut Criterion) {
         let scene = Scene::load(
             Some(std::path::Path::new("scenes/fig5.toml")),
             &[
-                format!("render.sampler={}", kind.name()),
+                format!("render.distance={}", kind.name()),
                 "camera.width=64".into(),
                 "camera.height=64".into(),
             ],

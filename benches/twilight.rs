@@ -72,7 +72,7 @@ fn path_cost(c: &mut Criterion) {
 /// path plus the disk's NEE).
 fn photometry_sample(c: &mut Criterion) {
     use dusk::photometry::estimate::{illuminance_sample, sky_sample};
-    let scene = fig8(&["render.ms_estimator=\"twilight\""]);
+    let scene = fig8(&["render.experimental.estimator=\"twilight\""]);
     let zenith = scene.view_direction(90.0, 0.0);
     let mut g = c.benchmark_group("twilight_photometry_minus12");
     g.throughput(Throughput::Elements(1));

@@ -36,7 +36,7 @@ fn depth_one_equals_single_scattering() {
         m.extend([
             "render.integrator=multiple".to_string(),
             "render.max_depth=1".to_string(),
-            "render.ms_estimator=baseline".to_string(),
+            "render.estimator=baseline".to_string(),
         ]);
         let multiple = Scene::load(None, &m).unwrap();
         let a = probe(&single, el, az, 550.0, 200_000);
@@ -47,11 +47,11 @@ fn depth_one_equals_single_scattering() {
         g.extend([
             "render.integrator=multiple".to_string(),
             "render.max_depth=1".to_string(),
-            "render.ms_estimator=guided".to_string(),
-            "render.guide_resolution=[4, 6, 8, 3]".to_string(),
+            "render.estimator=guided".to_string(),
+            "render.guide.resolution=[4, 6, 8, 3]".to_string(),
         ]);
         let mut p = base.clone();
-        p.push("render.sampler=shadow-aware-product".to_string());
+        p.push("render.distance=shadow-aware-product".to_string());
         let (c, d) = (
             probe(&Scene::load(None, &p).unwrap(), el, az, 550.0, 20_000),
             probe(&Scene::load(None, &g).unwrap(), el, az, 550.0, 20_000),
@@ -148,9 +148,9 @@ fn light_mis_agrees_with_nee_alone_at_the_last_depth() {
                     "star.elevation_deg=30".into(),
                     "star.irradiance=unit".into(),
                     r#"atmosphere.constituent.0.phase={type="henyey-greenstein",g=0.9}"#.into(),
-                    "render.sampler=free-flight".into(),
+                    "render.distance=free-flight".into(),
                     format!("render.max_depth={depth}"),
-                    format!("render.light_mis={mis}"),
+                    format!("render.experimental.light_mis={mis}"),
                     format!("render.seed={seed}"),
                 ],
             )
@@ -233,14 +233,14 @@ fn star_directed_agrees_with_the_baseline() {
         Scene::load(Some(path), &o).unwrap()
     };
     let mut cases: Vec<(usize, &[&str])> = (0..TWILIGHT_LINES.len())
-        .map(|i| (i, &["render.ms_estimator=star-directed"][..]))
+        .map(|i| (i, &["render.experimental.estimator=star-directed"][..]))
         .collect();
     cases.push((
         1,
         &[
-            "render.ms_estimator=star-directed",
-            "render.star_directed_fraction=0.6",
-            "render.star_directed_g=0.5",
+            "render.experimental.estimator=star-directed",
+            "render.experimental.star_directed_fraction=0.6",
+            "render.experimental.star_directed_g=0.5",
         ],
     ));
     let mut failures = Vec::new();
@@ -295,44 +295,44 @@ const GUIDED_LINES: [(f64, f64, f64, f64, u64, u64); 14] = [
 /// single scattering only, and splitting alone (its pixel estimate then the guide's lookup where
 /// the camera ray enters the air, which from orbit through the limb makes most paths split).
 const TECHNIQUES: [(&str, &[&str]); 7] = [
-    ("guided", &["render.ms_estimator=guided"]),
-    ("twilight", &["render.ms_estimator=twilight"]),
+    ("guided", &["render.estimator=guided"]),
+    ("twilight", &["render.experimental.estimator=twilight"]),
     (
         "directions",
         &[
-            "render.ms_estimator=guided",
-            "render.guide_distance_fraction=0",
-            "render.guide_product_nee=false",
-            "render.guide_split=0",
+            "render.estimator=guided",
+            "render.guide.distance_fraction=0",
+            "render.guide.product_nee=false",
+            "render.guide.split=0",
         ],
     ),
     (
         "collisions",
         &[
-            "render.ms_estimator=guided",
-            "render.guide_fraction=0",
-            "render.guide_product_nee=false",
-            "render.guide_split=0",
+            "render.estimator=guided",
+            "render.guide.fraction=0",
+            "render.guide.product_nee=false",
+            "render.guide.split=0",
         ],
     ),
     (
         "product-nee",
         &[
-            "render.ms_estimator=guided",
-            "render.guide_fraction=0",
-            "render.guide_distance_fraction=0",
-            "render.guide_split=0",
+            "render.estimator=guided",
+            "render.guide.fraction=0",
+            "render.guide.distance_fraction=0",
+            "render.guide.split=0",
         ],
     ),
-    ("orders-1", &["render.ms_estimator=guided", "render.guide_orders=1"]),
+    ("orders-1", &["render.estimator=guided", "render.guide.orders=1"]),
     (
         "splitting",
         &[
-            "render.ms_estimator=guided",
-            "render.guide_fraction=0",
-            "render.guide_distance_fraction=0",
-            "render.guide_product_nee=false",
-            "render.guide_split=16",
+            "render.estimator=guided",
+            "render.guide.fraction=0",
+            "render.guide.distance_fraction=0",
+            "render.guide.product_nee=false",
+            "render.guide.split=16",
         ],
     ),
 ];
@@ -344,7 +344,7 @@ fn guided_scene(star: f64, alt: f64, seed: usize, extra: &[&str]) -> Scene {
         format!("star.elevation_deg={star}"),
         format!("camera.altitude_m={alt}"),
         format!("render.seed={seed}"),
-        "render.guide_resolution=[10, 24, 16, 8]".to_string(),
+        "render.guide.resolution=[10, 24, 16, 8]".to_string(),
     ];
     o.extend(extra.iter().map(|s| s.to_string()));
     Scene::load(Some(std::path::Path::new("scenes/fig8.toml")), &o).unwrap()
@@ -359,7 +359,7 @@ fn guided_agrees_with_the_baseline() {
     let mut failures = Vec::new();
     for (k, &(star, alt, el, az, n, n_base)) in GUIDED_LINES.iter().enumerate() {
         let base = probe(
-            &guided_scene(star, alt, 300 + k, &["render.ms_estimator=baseline"]),
+            &guided_scene(star, alt, 300 + k, &["render.estimator=baseline"]),
             el,
             az,
             550.0,
@@ -387,7 +387,7 @@ fn rendered_line(scene: &Scene, el: f64, az: f64, spp: u32) -> [(f64, f64); 5] {
         "camera.width=1".into(),
         "camera.height=8".into(),
         format!("render.spp={spp}"),
-        "render.pixel_sampler=independent".into(),
+        "render.experimental.random_numbers=independent".into(),
     ];
     let film = dusk::render::render(&scene.with_changes(&[], &camera).unwrap(), None);
     let layers = film.layers.as_ref().expect("the multiple integrator keeps its layers");
@@ -424,7 +424,7 @@ fn split_branches_carry_the_state_of_the_path() {
     let with = |split: u32, seed: usize| {
         let mut sets: Vec<String> = alone.iter().map(|s| s.to_string()).collect();
         sets.push("render.max_depth=3".into());
-        sets.push(format!("render.guide_split={split}"));
+        sets.push(format!("render.guide.split={split}"));
         let refs: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
         guided_scene(star, alt, seed, &refs)
     };
@@ -464,7 +464,7 @@ fn a_wrong_guide_changes_the_variance_not_the_mean() {
     ];
     for (k, &(how, star, alt, el, n, least)) in cases.iter().enumerate() {
         // Every vertex guided (the default), so that the table matters as much as it can.
-        let guided = ["render.ms_estimator=guided"];
+        let guided = ["render.estimator=guided"];
         let good = guided_scene(star, alt, 500 + k, &guided);
         let reference = probe(&good, el, 0.0, 550.0, n);
         let mut bad = guided_scene(star, alt, 600 + k, &guided);
@@ -520,7 +520,7 @@ fn guided_agrees_with_the_baseline_under_two_lights() {
                     .to_string(),
                 format!("render.seed={seed}"),
                 format!("render.ms_estimator={est}"),
-                "render.guide_resolution=[10, 24, 16, 8]".to_string(),
+                "render.guide.resolution=[10, 24, 16, 8]".to_string(),
             ];
             Scene::load(Some(std::path::Path::new("scenes/fig8.toml")), &o).unwrap()
         };
@@ -539,11 +539,11 @@ fn guided_agrees_with_the_baseline_under_two_lights() {
             "star.angular_radius_deg=10".to_string(),
             "star.elevation_deg=30".to_string(),
             r#"atmosphere.constituent.0.phase={type="henyey-greenstein",g=0.9}"#.to_string(),
-            "render.sampler=free-flight".to_string(),
+            "render.distance=free-flight".to_string(),
             "render.max_depth=2".to_string(),
             format!("render.seed={seed}"),
             format!("render.ms_estimator={est}"),
-            "render.guide_resolution=[10, 24, 16, 8]".to_string(),
+            "render.guide.resolution=[10, 24, 16, 8]".to_string(),
         ];
         Scene::load(Some(std::path::Path::new("scenes/fig9.toml")), &o).unwrap()
     };
@@ -572,8 +572,8 @@ fn guided_agrees_with_the_baseline_under_two_lights() {
 #[test]
 fn the_guide_stands_on_the_surface_under_a_conservative_cylinder() {
     let (el, az, n) = (-20.0, 0.0, 250_000);
-    let guided = ["render.ms_estimator=guided"];
-    let everest = ["planet.lowest_elevation_m=-8848", "render.ms_estimator=guided"];
+    let guided = ["render.estimator=guided"];
+    let everest = ["planet.lowest_elevation_m=-8848", "render.estimator=guided"];
     let g = probe(&guided_scene(-5.711, 1.0, 901, &everest), el, az, 550.0, n);
     let plain = probe(&guided_scene(-5.711, 1.0, 902, &guided), el, az, 550.0, n);
     let rel_var = |p: &dusk::probe::ProbeResult| (p.stderr / p.radiance).powi(2) * p.samples as f64;

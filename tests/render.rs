@@ -80,7 +80,7 @@ fn pixel_reference(s: &Scene, px: u32, py: u32, n: usize) -> f64 {
 /// pixel's mean is compared with the reference integrated over the pixel, by its z-score.
 #[test]
 fn pixel_means_agree_with_the_reference() {
-    let s = pinhole(&["render.spp=3000", "render.pixel_sampler=independent"]);
+    let s = pinhole(&["render.spp=3000", "render.experimental.random_numbers=independent"]);
     let film = render(&s, None);
     let mut z2 = 0.0;
     for py in 0..3 {
@@ -119,7 +119,7 @@ fn pooled_over_seeds(pixel_sampler: &str, spp: u32) -> (f64, f64, f64) {
                 &pinhole(&[
                     &format!("render.spp={spp}"),
                     &format!("render.seed={}", 100 + seed),
-                    &format!("render.pixel_sampler={pixel_sampler}"),
+                    &format!("render.experimental.random_numbers={pixel_sampler}"),
                 ]),
                 None,
             )
@@ -317,7 +317,7 @@ fn hero_weighting_works_for_multiple_scattering() {
     ];
     let scene = |mis: &str, seed: u64| {
         let mut o: Vec<&str> = common.to_vec();
-        let m = format!("render.mis={mis}");
+        let m = format!("render.experimental.hero_mis={mis}");
         let s = format!("render.seed={seed}");
         o.push(&m);
         o.push(&s);

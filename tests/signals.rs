@@ -135,7 +135,7 @@ fn a_signal_outside_the_passes_or_a_second_one_stops_at_once() {
         "render",
         "scenes/twilight-12.toml",
         "--set",
-        "render.guide_resolution=[64,96,64,32]",
+        "render.guide.resolution=[64,96,64,32]",
         "--out",
         out_s,
     ]);

@@ -35,7 +35,7 @@ fn measure(elevation: f64, budget: Budget) -> Point {
         // The estimator `dusk twilight` uses (unbiased against the baseline: tests/multiple.rs).
         &[
             format!("star.elevation_deg={elevation}"),
-            "render.ms_estimator=\"twilight\"".to_string(),
+            "render.experimental.estimator=\"twilight\"".to_string(),
         ],
     )
     .unwrap();

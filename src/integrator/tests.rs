@@ -218,25 +218,25 @@ fn estimator_std(s: &Scene, ray: &Ray, lambda: f64) -> f64 {
 /// the star at 10°): there nearly all of its samples land between its cylinder and the true
 /// shadow, where they are dark, and 25.6 million samples leave 4σ at 3.5 % of the value.
 const CONFIGS: [(&str, &[&str], bool, &[usize]); 6] = [
-    ("free-flight", &["render.sampler=free-flight"], false, &[]),
-    ("nds", &["render.sampler=nds"], false, &[]),
-    ("shadow-aware", &["render.sampler=shadow-aware"], true, &[]),
+    ("free-flight", &["render.distance=free-flight"], false, &[]),
+    ("nds", &["render.distance=nds"], false, &[]),
+    ("shadow-aware", &["render.distance=shadow-aware"], true, &[]),
     (
         "shadow-aware-product",
-        &["render.sampler=shadow-aware-product"],
+        &["render.distance=shadow-aware-product"],
         true,
         &[],
     ),
     (
         "shadow-aware, hero pdf",
-        &["render.sampler=shadow-aware", "render.mis=hero"],
+        &["render.distance=shadow-aware", "render.experimental.hero_mis=hero"],
         true,
         &[],
     ),
     // The conservative (Everest) cylinder: a larger shadow cylinder than the planet's.
     (
         "shadow-aware, conservative cylinder",
-        &["render.sampler=shadow-aware", "planet.lowest_elevation_m=-8848"],
+        &["render.distance=shadow-aware", "planet.lowest_elevation_m=-8848"],
         true,
         &[5],
     ),
@@ -352,7 +352,7 @@ fn fine_product_is_unbiased_on_the_full_model() {
         let s = line_scene(
             star_el,
             alt,
-            &["atmosphere.preset=full", "render.sampler=shadow-aware-product"],
+            &["atmosphere.preset=full", "render.distance=shadow-aware-product"],
         );
         let ray = line_ray(&s, el, az);
         let reference = WL.map(|l| reference_single(&s.world, &ray, l, DiskRule::default()));
@@ -472,11 +472,11 @@ fn shadow_aware_beats_nds_at_dusk() {
         if star_el > 0.0 {
             continue;
         }
-        let nds = line_scene(star_el, alt, &["render.sampler=nds", "star.angular_radius_deg=1e-6"]);
+        let nds = line_scene(star_el, alt, &["render.distance=nds", "star.angular_radius_deg=1e-6"]);
         let sa = line_scene(
             star_el,
             alt,
-            &["render.sampler=shadow-aware", "star.angular_radius_deg=1e-6"],
+            &["render.distance=shadow-aware", "star.angular_radius_deg=1e-6"],
         );
         let ray = line_ray(&nds, el, az);
         let (s_n, s_s) = (estimator_std(&nds, &ray, 550.0), estimator_std(&sa, &ray, 550.0));
@@ -498,7 +498,7 @@ fn shadow_aware_beats_nds_at_dusk() {
     let sa = line_scene(
         star_el,
         alt,
-        &["render.sampler=shadow-aware", "star.angular_radius_deg=1e-6"],
+        &["render.distance=shadow-aware", "star.angular_radius_deg=1e-6"],
     );
     let ray = line_ray(&sa, el, az);
     let (_, se) = estimate(&sa, &ray, 20_000, 5);
@@ -514,8 +514,8 @@ fn shadow_aware_beats_nds_at_dusk() {
 fn day_lines_see_no_shadow_gain() {
     // In daylight nothing is shadowed, so shadow-aware and NDS draw the same distances.
     let (star_el, alt, el, az) = LINES[1];
-    let nds = line_scene(star_el, alt, &["render.sampler=nds"]);
-    let sa = line_scene(star_el, alt, &["render.sampler=shadow-aware"]);
+    let nds = line_scene(star_el, alt, &["render.distance=nds"]);
+    let sa = line_scene(star_el, alt, &["render.distance=shadow-aware"]);
     let ray = line_ray(&nds, el, az);
     let (m_n, _) = estimate(&nds, &ray, 500, 3);
     let (m_s, _) = estimate(&sa, &ray, 500, 3);
@@ -527,7 +527,7 @@ fn day_lines_see_no_shadow_gain() {
 #[test]
 fn fully_shadowed_rays_cost_nothing_and_return_zero() {
     // Deep twilight, looking down from 10 km away from the star: all in shadow.
-    let s = line_scene(-12.0, 10_000.0, &["render.sampler=shadow-aware"]);
+    let s = line_scene(-12.0, 10_000.0, &["render.distance=shadow-aware"]);
     let ray = line_ray(&s, -30.0, 180.0);
     let (m, se) = estimate(&s, &ray, 100, 1);
     assert_eq!((m, se), ([0.0; 4], [0.0; 4]));
@@ -554,7 +554,7 @@ mod random_geometry {
             let mut o = vec![
                 format!("camera.altitude_m={alt}"),
                 format!("star.elevation_deg={star}"),
-                format!("render.sampler={sampler}"),
+                format!("render.distance={sampler}"),
                 "render.max_depth=8".to_string(),
             ];
             if full {

@@ -78,13 +78,15 @@ fn pixel_sampler_reaches_the_render_and_is_validated() {
     assert!(wanted.iter().all(|w| e.contains(w)), "{e}");
 }
 
+/// The built-in scene with multiple scattering and the overrides `extra`.
+fn multiple(extra: &[&str]) -> Result<Scene, SceneError> {
+    let mut o = vec!["render.integrator=multiple".to_string()];
+    o.extend(extra.iter().map(|s| s.to_string()));
+    Scene::load(None, &o)
+}
+
 #[test]
 fn ms_estimator_reaches_the_integrator_and_is_validated() {
-    let multiple = |extra: &[&str]| {
-        let mut o = vec!["render.integrator=multiple".to_string()];
-        o.extend(extra.iter().map(|s| s.to_string()));
-        Scene::load(None, &o)
-    };
     let star = |s: &Scene| match &s.integrator {
         Integrator::Multiple(m) => m.star_directed,
         Integrator::Single(_) => panic!("single"),
@@ -168,11 +170,6 @@ fn ms_estimator_reaches_the_integrator_and_is_validated() {
 /// the guide's and the lobe's settings are range-checked.
 #[test]
 fn guide_tables_are_shared_alike_and_settings_checked() {
-    let multiple = |extra: &[&str]| {
-        let mut o = vec!["render.integrator=multiple".to_string()];
-        o.extend(extra.iter().map(|s| s.to_string()));
-        Scene::load(None, &o)
-    };
     let small = "render.guide.resolution=[4, 6, 8, 3]";
     let g = multiple(&["render.estimator=guided", small]).unwrap();
     // A rebuilt scene (another seed) shares the table instead of building it again.
@@ -670,4 +667,25 @@ fn the_guide_key_ignores_the_camera_and_the_star_direction() {
         .edit(|d| d.star.irradiance = crate::light::Irradiance::Unit)
         .unwrap();
     assert_ne!(key(&base), key(&unit));
+}
+
+/// `render.estimator` offers the user's estimators; the two ablation-only ones are refused
+/// there with a pointer to `render.experimental.estimator`, which takes precedence.
+#[test]
+fn dominated_estimators_are_fenced_in_experimental() {
+    for (set, e) in [
+        ("render.estimator=twilight", "twilight"),
+        ("render.estimator=star-directed", "star-directed"),
+    ] {
+        let err = multiple(&[set]).unwrap_err().0;
+        assert!(
+            err.contains("render.experimental.estimator") && err.contains(e),
+            "{err}"
+        );
+    }
+    let s = multiple(&["render.estimator=guided", "render.experimental.estimator=star-directed"]).unwrap();
+    match &s.integrator {
+        Integrator::Multiple(m) => assert_eq!(m.estimator(), crate::integrator::Estimator::StarDirected),
+        Integrator::Single(_) => panic!("single"),
+    }
 }

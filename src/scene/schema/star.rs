@@ -230,7 +230,7 @@ impl LightSection {
 /// Checks `[[light]]` (`dated`: the scene has `[time]`) and `[night]`.
 pub fn validate_lights(lights: &[LightSection], dated: bool, night: Option<&NightSection>) -> Result<(), String> {
     check(
-        1 + lights.len() <= crate::light::MAX_LIGHTS,
+        lights.len() < crate::light::MAX_LIGHTS,
         "light",
         format!("{} tables", lights.len()),
         &format!(
