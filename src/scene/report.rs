@@ -15,7 +15,7 @@ impl Scene {
     /// key names it was given with (`render.sampler is deprecated; use render.distance`), and
     /// exponential layers whose `(planet radius + reference altitude) / scale height` is below
     /// [`CHAPMAN_MIN_Z`], where optical depths are integrated numerically instead of by the
-    /// Chapman function — correct, but renders about 30–40× slower (small planets: Mars, Titan).
+    /// Chapman function — correct, but much slower (small planets: Mars, Titan).
     pub fn warnings(&self) -> Vec<String> {
         let atm = &self.world.atmosphere;
         let slow = atm
