@@ -32,7 +32,7 @@
 pub mod shadow;
 
 use crate::atmosphere::{Atmosphere, AtmosphereInterval, Coefficients, Columns, MAX_CONSTITUENTS};
-use crate::math::float::opacity;
+use crate::math::float::{opacity, opacity_to_tau};
 use crate::math::{DVec3, Ray};
 use crate::spectral::SampledSpectrum;
 use serde::{Deserialize, Serialize};
@@ -361,7 +361,7 @@ impl PreparedDistance {
         } else {
             // Uniform in opacity inside the interval: τ' = −ln(1 − ξ' O(J)).
             let o = opacity(self.tau_across[i][0]);
-            -(-xi * o).ln_1p()
+            opacity_to_tau(xi * o)
         };
         let weights: [f64; MAX_CONSTITUENTS] = std::array::from_fn(|c| k.sigma_t[c][0]);
         let (r0, mu0) = ray.origin_radius_mu();
@@ -563,7 +563,7 @@ fn product_bins(
     let mut count = 1;
     if tau > 0.0 && tau.is_finite() {
         for j in 1..PRODUCT_BINS {
-            let target = -(-(j as f64) / PRODUCT_BINS as f64 * o).ln_1p();
+            let target = opacity_to_tau(j as f64 / PRODUCT_BINS as f64 * o);
             if let Some((s, c)) = atm.invert_in_segment_within(ra, mua, b - a, col, target, &mean, EDGE_TOLERANCE) {
                 let t = a + s;
                 if t > edges[count - 1].0 && t < b {

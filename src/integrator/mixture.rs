@@ -44,7 +44,7 @@ impl StarLobe {
 /// The direction mixture at a medium vertex: the phase function, with optionally the star
 /// lobe (share α_s) and the radiance guide (share α_g),
 /// `q(ω) = (1 − α_s − α_g)·p_phase,mix(ω_in·ω) + α_s·p_lobe(ω) + α_g·p_guide(x, ω)`.
-/// Without either it is the phase function itself, drawn and weighted exactly as the baseline.
+/// Without either it is the phase function itself.
 #[derive(Clone, Copy)]
 pub struct DirectionMixture<'a> {
     pub lobe: Option<StarLobe>,
@@ -154,7 +154,7 @@ impl DirectionMixture<'_> {
     /// lobe (a light by its pmf, then Henyey-Greenstein about its centre), with `α_g` the
     /// guide, else a constituent in proportion to its hero scattering `w` (`total` = Σ w) and
     /// its phase function. Returns the direction and its scattering cosine `dir_in·dir`. Without
-    /// lobe and guide (or with zero shares) it consumes `u` exactly as the baseline does.
+    /// lobe and guide (or with zero shares) the phase function is drawn from `u` directly.
     #[allow(clippy::too_many_arguments)]
     pub fn sample(
         &self,

@@ -100,9 +100,8 @@ pub fn segment_nee(
         return None;
     }
     let ds = prep.sample(atm, &ps.k, ray, u)?;
-    // A hero density of 0 has no weight to give. (The sampler gives no sample on the
-    // atmosphere's top edge, where this used to happen; this guard keeps any other such draw
-    // from dividing by zero in a release build, where the sampler's debug assertion is off.)
+    // A hero density of 0 has no weight to give (the sampler's debug assertion is off in a
+    // release build; this guard keeps such a draw from dividing by zero).
     if !(ds.pdf[0] > 0.0) {
         return None;
     }

@@ -107,11 +107,6 @@ impl Star {
     pub fn contains(&self, w: DVec3) -> bool {
         self.cone.contains(w)
     }
-
-    /// The sampling cone.
-    pub fn cone(&self) -> &Cone {
-        &self.cone
-    }
 }
 
 /// Unit vector at `elevation_deg` above the `xy` plane and `azimuth_deg` from `+x` towards `+y`.

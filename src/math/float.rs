@@ -1,15 +1,10 @@
-//! Small floating-point helpers that keep `sqrt`/`acos` and friends inside their domains.
+//! Small floating-point helpers: square roots kept inside their domain, opacity and its inverse
+//! without cancellation, `1 - cos θ` for tiny angles.
 
 /// `sqrt(max(x, 0))`: rounding can push a quantity that is mathematically ≥ 0 slightly below zero.
 #[inline]
 pub fn safe_sqrt(x: f64) -> f64 {
     x.max(0.0).sqrt()
-}
-
-/// `acos(clamp(x, -1, 1))`.
-#[inline]
-pub fn safe_acos(x: f64) -> f64 {
-    x.clamp(-1.0, 1.0).acos()
 }
 
 /// Opacity `1 - exp(-tau)` without cancellation for small `tau`.

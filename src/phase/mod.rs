@@ -192,7 +192,7 @@ mod tests {
 
     /// Every phase function is finite and non-negative on all of [−1, 1], its endpoints
     /// included, and for cosines rounded just outside it; the sampler's extreme outputs have a
-    /// finite pdf. (Liu at g = 0 used to give 0·ln 0 = NaN at μ = −1.)
+    /// finite pdf (Liu at g = 0 must not form 0·ln 0 at μ = −1).
     #[test]
     fn phase_functions_are_finite_at_the_endpoints() {
         let mut mus: Vec<f64> = (0..=200).map(|i| -1.0 + i as f64 / 100.0).collect();

@@ -15,16 +15,6 @@ pub fn direction_about(axis: DVec3, mu: f64, phi: f64) -> DVec3 {
     Frame::from_z(axis).to_world(DVec3::new(s * cp, s * sp, mu))
 }
 
-/// Uniform direction on the unit sphere.
-pub fn sample_uniform_sphere(u: [f64; 2]) -> DVec3 {
-    direction_about(DVec3::Z, 1.0 - 2.0 * u[0], 2.0 * PI * u[1])
-}
-
-/// pdf w.r.t. solid angle of [`sample_uniform_sphere`].
-pub fn uniform_sphere_pdf() -> f64 {
-    0.25 / PI
-}
-
 /// Cosine-weighted direction on the hemisphere about +z (Malley's method): a uniform point
 /// on the unit disk, `r = √u0`, `φ = 2π u1`, lifted to the hemisphere.
 pub fn sample_cosine_hemisphere(u: [f64; 2]) -> DVec3 {

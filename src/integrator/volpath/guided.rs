@@ -15,7 +15,7 @@ use crate::guide::{RadianceGuide, SegmentImportance};
 use crate::integrator::mixture::{BroadAir, DirectionMixture};
 use crate::integrator::nee::NeeSample;
 use crate::integrator::{Guided, MultipleScattering, PathSpectra, StarLobe};
-use crate::math::float::opacity;
+use crate::math::float::{opacity, opacity_to_tau};
 use crate::spectral::SampledSpectrum;
 use crate::world::{LightSelection, World};
 
@@ -322,7 +322,7 @@ impl SegmentGuide {
         if !(o > 0.0) {
             return Flight::Stop;
         }
-        let tau_target = -(-u * o).ln_1p();
+        let tau_target = opacity_to_tau(u * o);
         Flight::from(atm.invert_in_segment(seg.ra, seg.mua, seg.len(), full, tau_target, weights_h))
     }
 

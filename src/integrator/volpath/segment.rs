@@ -11,6 +11,7 @@ use crate::integrator::mixture::DirectionMixture;
 use crate::integrator::nee::segment_nee;
 use crate::integrator::{Layers, PathSpectra};
 use crate::math::Ray;
+use crate::math::float::opacity_to_tau;
 use crate::sampling::Stream;
 use crate::spectral::SampledSpectrum;
 use crate::world::LightSelection;
@@ -69,7 +70,7 @@ impl Segment {
             return guide.sample_collision(imp, self, atm, u_ff / a_d, weights_h);
         }
         let u = if a_d > 0.0 { (u_ff - a_d) / (1.0 - a_d) } else { u_ff };
-        let tau_target = -(-u).ln_1p();
+        let tau_target = opacity_to_tau(u);
         Flight::from(atm.invert_in_segment(self.ra, self.mua, self.len(), full, tau_target, weights_h))
     }
 }
