@@ -6,26 +6,9 @@ use crate::atmosphere::{Atmosphere, Coefficients, Columns, MAX_CONSTITUENTS};
 use crate::guide::RadianceGuide;
 use crate::math::DVec3;
 use crate::phase::PhaseFunction;
+use crate::sampling::discrete::sample_discrete;
 use crate::spectral::SampledSpectrum;
 use crate::world::World;
-
-/// Picks index `i` with probability `w[i] / total` (`total` = Σ w) from the uniform number
-/// `u`, and returns it with `u` rescaled to a fresh uniform number in `[0, 1)`.
-#[inline]
-pub fn select_constituent(w: &[f64], total: f64, u: f64) -> (usize, f64) {
-    let mut pick = u * total;
-    // Should rounding carry `pick` past the end, the last index with any weight.
-    let mut chosen = w.iter().rposition(|&x| x > 0.0).unwrap_or(w.len() - 1);
-    for (i, &wi) in w.iter().enumerate() {
-        if pick < wi {
-            chosen = i;
-            break;
-        }
-        pick -= wi;
-    }
-    let rest = if w[chosen] > 0.0 { pick / w[chosen] } else { 0.5 };
-    (chosen, rest.clamp(0.0, 1.0 - f64::EPSILON))
-}
 
 impl StarLobe {
     /// The lobe's density (sr⁻¹) at direction `dir`: `Σ_l P_l p_HG(g; s_l·dir)` over the lights'
@@ -168,7 +151,7 @@ impl DirectionMixture<'_> {
         u: [f64; 2],
     ) -> (DVec3, f64) {
         let phase = |u0: f64| {
-            let (chosen, u0) = select_constituent(w, total, u0);
+            let (chosen, u0) = sample_discrete(w, total, u0);
             let smp = world.atmosphere.constituents[chosen]
                 .phase
                 .sample(dir_in, [u0, u[1]], lambda_nm);
@@ -349,35 +332,5 @@ mod tests {
                 assert!(chi2.p_value(&samples, |c, phi| density(0.6, c, phi)) < 1e-6);
             }
         }
-    }
-
-    /// Constituent selection picks index `i` with probability `w_i / Σw` and hands on a fresh
-    /// uniform number: `x = i + u'` must be distributed with density `w_i / Σw` on `[i, i+1)`.
-    /// Weights as in the full model at the ground (air, ozone without scattering, aerosols),
-    /// and with a zero weight last, where rounding must not select it.
-    #[test]
-    fn constituent_selection_passes_chi_square() {
-        let cases: [&[f64]; 3] = [&[1.2e-5, 0.0, 7.4e-5], &[0.3, 0.7], &[2.0, 1.0, 0.0]];
-        let alpha = sidak_alpha(0.01, cases.len());
-        for (k, w) in cases.iter().enumerate() {
-            let total: f64 = w.iter().sum();
-            let mut s = Stream::new(7, k as u64, 9);
-            let samples: Vec<[f64; 2]> = (0..100_000)
-                .map(|_| {
-                    let (i, rest) = select_constituent(w, total, s.uniform());
-                    assert!(w[i] > 0.0 && (0.0..1.0).contains(&rest), "{w:?}: {i} {rest}");
-                    [i as f64 + rest, 0.5]
-                })
-                .collect();
-            let n = w.len() as f64;
-            Chi2::line([0.0, n], 10 * w.len() + 1).assert_fits(
-                &samples,
-                |x, _| w[(x as usize).min(w.len() - 1)] / total,
-                alpha,
-                &format!("{w:?}"),
-            );
-        }
-        // u → 1 with a zero last weight still picks a constituent that scatters.
-        assert_eq!(select_constituent(&[2.0, 1.0, 0.0], 3.0, 1.0 - 1e-17).0, 1);
     }
 }

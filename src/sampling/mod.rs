@@ -1,5 +1,6 @@
 //! Random streams, warps from the unit square, and (in tests) the shared chi-square helper.
 
+pub mod discrete;
 pub mod estimate;
 pub mod rng;
 #[cfg(test)]

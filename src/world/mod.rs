@@ -14,6 +14,7 @@ use crate::atmosphere::{Atmosphere, AtmosphereInterval};
 use crate::ground::Ground;
 use crate::light::{Light, MAX_LIGHTS};
 use crate::math::{DVec3, Ray};
+use crate::sampling::discrete::sample_tabulated;
 
 /// Atmosphere, ground and lights.
 #[derive(Clone, Debug)]
@@ -102,12 +103,7 @@ impl LightSelection {
         if n == 1 {
             return (0, 1.0, u);
         }
-        // The last light whose cumulative start is at or below `u` (and that can be picked).
-        let mut i = n - 1;
-        while i > 0 && (self.cdf[i] > u || self.pmf[i] <= 0.0) {
-            i -= 1;
-        }
-        let rest = ((u - self.cdf[i]) / self.pmf[i]).clamp(0.0, 1.0 - f64::EPSILON);
+        let (i, rest) = sample_tabulated(&self.pmf[..n], &self.cdf[..n], u);
         (i, self.pmf[i], rest)
     }
 }
