@@ -182,19 +182,12 @@ impl DirectionMixture<'_> {
 mod tests {
     use super::*;
     use crate::integrator::PathSpectra;
+    use crate::integrator::tests::fig8;
     use crate::math::frame::Frame;
     use crate::sampling::Stream;
     use crate::sampling::testing::{Chi2, sidak_alpha};
-    use crate::scene::Scene;
     use crate::spectral::SampledWavelengths;
     use std::f64::consts::PI;
-    use std::path::Path;
-
-    fn fig8(star_el: f64) -> Scene {
-        Scene::load(Some(Path::new("scenes/fig8.toml")), &[])
-            .and_then(|s| s.edit(|d| d.star.elevation_deg = Some(star_el)))
-            .unwrap()
-    }
 
     /// The star-directed mixture sampler against its claimed density
     /// `q = (1 − α) Σ w_c p_c(ω_in·ω)/Σw + α p_HG(g; s·ω)` on the sphere, binned in `(cos θ, φ)`

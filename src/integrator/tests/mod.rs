@@ -63,6 +63,13 @@ pub(crate) fn line_scene(star_el: f64, cam_alt: f64, edit: impl FnOnce(&mut Scen
         .unwrap()
 }
 
+/// `scenes/fig8.toml` (the full model) with the star at `star_el` degrees.
+pub(crate) fn fig8(star_el: f64) -> Scene {
+    Scene::load(Some(std::path::Path::new("scenes/fig8.toml")), &[])
+        .and_then(|s| s.edit(|d| d.star.elevation_deg = Some(star_el)))
+        .unwrap()
+}
+
 pub(crate) fn line_ray(s: &Scene, el: f64, az: f64) -> Ray {
     Ray::new(s.camera_position(), s.view_direction(el, az))
 }

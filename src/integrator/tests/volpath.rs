@@ -178,3 +178,46 @@ fn star_directed_with_two_stars_agrees_with_the_baseline() {
         "star-directed {b:e} ± {sb:e}, baseline {a:e} ± {sa:e} (t = {t:.2})"
     );
 }
+
+/// With `α = 0` the star-directed estimator is the baseline, path for path: the same
+/// random numbers give the same bits, in the full model, with hero-wavelength spectra (so
+/// that the spectral MIS ratios differ), on lines at dusk and in deep twilight.
+#[test]
+fn star_directed_at_zero_fraction_is_the_baseline() {
+    for (star, el, az) in [
+        (-5.711, 90.0, 0.0),
+        (-5.711, 10.0, 180.0),
+        (-12.0, 5.0, 0.0),
+        (-18.0, 90.0, 0.0),
+    ] {
+        let scene = fig8(star);
+        let base = MultipleScattering {
+            sampler: crate::distance::DistanceSamplerKind::ShadowAware,
+            mis: HeroMis::Balance,
+            max_depth: 32,
+            light_mis: true,
+            star_directed: None,
+            guide: None,
+        };
+        let zero = MultipleScattering {
+            star_directed: Some(StarLobe { fraction: 0.0, g: 0.9 }),
+            ..base.clone()
+        };
+        let ray = Ray::new(scene.camera_position(), scene.view_direction(el, az));
+        let mut nonzero = 0;
+        for i in 0..20_000u64 {
+            let ps = PathSpectra::new(
+                &scene.world,
+                SampledWavelengths::sample_visible((i as f64 + 0.5) / 20_000.0),
+            );
+            let a = base.radiance_of(&scene.world, &ray, &ps, &mut Stream::new(i, 0, 3));
+            let b = zero.radiance_of(&scene.world, &ray, &ps, &mut Stream::new(i, 0, 3));
+            let bits = |r: &Radiance| {
+                [r.total, r.layers.direct, r.layers.single, r.layers.multiple].map(|x| x.0.map(f64::to_bits))
+            };
+            assert_eq!(bits(&a), bits(&b), "star {star}°, view ({el}°, {az}°), path {i}");
+            nonzero += usize::from(a.total[0] > 0.0);
+        }
+        assert!(nonzero > 100, "star {star}°: only {nonzero} paths carry light");
+    }
+}
