@@ -29,10 +29,10 @@ fn module_of(path: &Path) -> String {
     first.trim_end_matches(".rs").to_string()
 }
 
-/// The file's text without its test code: `tests.rs` files are skipped, and a file's text ends
-/// at its first `#[cfg(test)]`.
+/// The file's text without its test code: `tests.rs` files and the files of a `tests/` folder
+/// of test modules are skipped, and a file's text ends at its first `#[cfg(test)]`.
 fn library_code(path: &Path) -> Option<String> {
-    if path.file_name().is_some_and(|n| n == "tests.rs") {
+    if path.file_name().is_some_and(|n| n == "tests.rs") || path.components().any(|c| c.as_os_str() == "tests") {
         return None;
     }
     let text = std::fs::read_to_string(path).unwrap();
