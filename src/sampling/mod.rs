@@ -1,5 +1,6 @@
 //! Random streams and warps from the unit square.
 
+pub mod discrete;
 pub mod estimate;
 pub mod rng;
 pub mod warp;
