@@ -14,4 +14,4 @@ pub mod scenes;
 
 pub use chi2::{Chi2, sidak_alpha};
 pub use compare::{FAST, FULL, Power, against, against_values, welch};
-pub use scenes::{LINES, fig8, line_ray, line_scene};
+pub use scenes::{LINES, fig8, line_ray, line_scene, line_scene_with};

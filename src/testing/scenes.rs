@@ -4,7 +4,7 @@
 
 use crate::light::star::Irradiance;
 use crate::math::Ray;
-use crate::scene::Scene;
+use crate::scene::{Scene, SceneFile};
 use std::path::Path;
 
 /// A line of sight: star elevation, camera altitude, view elevation and azimuth (relative to
@@ -31,14 +31,20 @@ pub const LINES: [(f64, f64, f64, f64); 15] = [
 
 /// The built-in default scene with the star at `star_el` degrees, the camera `cam_alt` metres
 /// up and a unit star (radiance per unit irradiance, sr⁻¹); further changes with
-/// [`Scene::edit`].
+/// [`Scene::edit`], or built at once with [`line_scene_with`].
 pub fn line_scene(star_el: f64, cam_alt: f64) -> Scene {
+    line_scene_with(star_el, cam_alt, |_| {})
+}
+
+/// [`line_scene`] with `edit` applied to the description before it is built (one build).
+pub fn line_scene_with(star_el: f64, cam_alt: f64, edit: impl FnOnce(&mut SceneFile)) -> Scene {
     Scene::load(None, &[])
         .and_then(|s| {
             s.edit(|d| {
                 d.star.elevation_deg = Some(star_el);
                 d.camera.altitude_m = cam_alt;
                 d.star.irradiance = Irradiance::Unit;
+                edit(d);
             })
         })
         .expect("a line of sight's scene is valid")

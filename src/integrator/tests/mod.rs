@@ -8,34 +8,13 @@ use super::reference::{DiskRule, reference_single};
 use super::single::single_scattering;
 use super::*;
 use crate::distance::DistanceSamplerKind;
-use crate::light::Irradiance;
 use crate::math::sphere::intersect_sphere;
 use crate::math::{DVec3, Ray};
 use crate::sampling::Stream;
 use crate::scene::{Scene, SceneFile};
 use crate::world::World;
 
-/// A line of sight: star elevation, camera altitude, view elevation and azimuth (relative to
-/// the star). Every line has light: at dusk (5.711° below) and in deep twilight (9° and 12°
-/// below) from the ground, 10 km and 400 km, towards, across and away from the star.
-pub(crate) const LINES: [(f64, f64, f64, f64); 15] = [
-    (30.0, 1.0, 5.0, 0.0),
-    (30.0, 1.0, 20.0, 90.0),
-    (30.0, 1.0, 10.0, 180.0),
-    (-5.711, 1.0, 5.0, 0.0),
-    (-5.711, 1.0, 20.0, 90.0),
-    (-5.711, 1.0, 10.0, 180.0),
-    (-5.711, 10_000.0, 2.0, 0.0),
-    (-5.711, 1.0, 80.0, 180.0),
-    (-5.711, 400_000.0, -19.0, 0.0),
-    (-5.711, 400_000.0, -40.0, 90.0),
-    (-9.0, 1.0, 30.0, 0.0),
-    (-12.0, 1.0, 5.0, 0.0),
-    (-12.0, 1.0, 2.0, 0.0),
-    (-12.0, 10_000.0, 5.0, 0.0),
-    // From 400 km sideways through the limb: lit, shadow, lit (the "inside" case).
-    (-5.711, 400_000.0, -19.5, 90.0),
-];
+pub(crate) use crate::testing::{LINES, fig8, line_ray, line_scene_with as line_scene};
 
 /// The single-scattering settings of a scene.
 pub(crate) fn single_settings(s: &Scene) -> SingleScattering {
@@ -46,32 +25,6 @@ pub(crate) fn single_settings(s: &Scene) -> SingleScattering {
             mis: m.mis,
         },
     }
-}
-
-/// The default scene with the star at `star_el` degrees (unit irradiance), the camera at
-/// `cam_alt` metres, and then `edit`.
-pub(crate) fn line_scene(star_el: f64, cam_alt: f64, edit: impl FnOnce(&mut SceneFile)) -> Scene {
-    Scene::load(None, &[])
-        .and_then(|s| {
-            s.edit(|d| {
-                d.star.elevation_deg = Some(star_el);
-                d.camera.altitude_m = cam_alt;
-                d.star.irradiance = Irradiance::Unit;
-                edit(d);
-            })
-        })
-        .unwrap()
-}
-
-/// `scenes/fig8.toml` (the full model) with the star at `star_el` degrees.
-pub(crate) fn fig8(star_el: f64) -> Scene {
-    Scene::load(Some(std::path::Path::new("scenes/fig8.toml")), &[])
-        .and_then(|s| s.edit(|d| d.star.elevation_deg = Some(star_el)))
-        .unwrap()
-}
-
-pub(crate) fn line_ray(s: &Scene, el: f64, az: f64) -> Ray {
-    Ray::new(s.camera_position(), s.view_direction(el, az))
 }
 
 const WL: [f64; 4] = [440.0, 550.0, 610.0, 680.0];
