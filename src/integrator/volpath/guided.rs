@@ -1,7 +1,7 @@
 //! The radiance guide's part in the path tracer, as one hook object: [`PathGuide`].
 //!
-//! The driver holds an `Option<PathGuide>` (`None` is the baseline: a scene without the guide,
-//! or a guide whose table saw no light anywhere) and asks it, through [`Hooks`], what the
+//! The driver holds a [`Guide`], an `Option<PathGuide>` (`None` is the baseline: a scene
+//! without the guide, or a guide whose table saw no light anywhere), and asks it what the
 //! guide changes: the light ahead of a segment (for roulette and splitting), the survival
 //! probability, splitting, the direction mixture's guided share, the NEE distance sampler and
 //! light selection, and the guided collision's share, sampling and density along a segment
@@ -84,72 +84,42 @@ impl<'a> PathGuide<'a> {
 /// The guide's light ahead along a segment `L̃` and its estimate of the pixel `Ĩ > 0`.
 pub type LightAhead = Option<(f64, f64)>;
 
-/// What the guide changes in the path tracer; implemented for `Option<PathGuide>`, where
-/// `None` answers as the baseline does.
-pub trait Hooks<'a> {
-    /// How many extra branches splitting may make for the camera path.
-    fn split_budget(&self) -> u32;
-    /// The direction mixture at a vertex on segment `depth` (the guide takes part at its
-    /// first `max_depth` vertices only).
-    fn mixture(&self, depth: u32, lobe: Option<StarLobe>) -> DirectionMixture<'a>;
-    /// The NEE distance sampler on segment `depth`.
-    fn nee_sampler(&self, depth: u32, sampler: DistanceSamplerKind) -> DistanceSamplerKind;
-    /// The light ahead along this segment, for the guide's roulette (from the third vertex;
-    /// none on the last segment, where the path stops anyway) and its splitting (from the
-    /// second), where the estimate of the pixel is positive.
-    fn light_ahead(&self, world: &World, path: &PathState, max_depth: u32, splits_left: u32) -> LightAhead;
-    /// Splitting: where the throughput times the light ahead is at least [`SPLIT_AT`] times the
-    /// pixel's, `n` branches of `1/n` of the throughput each (this one and `n − 1` waiting),
-    /// within the camera path's budget.
-    fn split(&self, ahead: LightAhead, path: &mut PathState, branches: &mut Branches);
-    /// The probability that the path continues past a collision on segment `depth`: 1 before
-    /// the third vertex, 0 on the last segment, else Russian roulette on the throughput (with
-    /// the guide: a floor, and with its roulette at least the light it expects ahead relative
-    /// to the pixel's).
-    fn survival(&self, depth: u32, max_depth: u32, throughput: &Throughput, ahead: LightAhead) -> f64;
-    /// The guided collision on this segment (`fly`: the path draws a collision at all), and
-    /// the ground's light beyond it.
-    fn collision_share(
-        &self,
-        world: &World,
-        ps: &PathSpectra,
-        seg: &Segment,
-        depth: u32,
-        fly: bool,
-        splits_left: u32,
-    ) -> SegmentGuide;
-    /// The guide's estimate of the pixel, taken on the camera ray where its roulette or its
-    /// splitting wants it.
-    fn estimate_pixel(&mut self, world: &World, seg: &Segment, sg: &SegmentGuide);
-    /// The light selection of this segment's NEE.
-    fn nee_selection(&self, world: &World, seg: &Segment) -> LightSelection;
-}
+/// What the guide changes in the path tracer: a guide for the path, or none (`None` answers
+/// as the baseline does).
+pub struct Guide<'a>(pub Option<PathGuide<'a>>);
 
-impl<'a> Hooks<'a> for Option<PathGuide<'a>> {
-    fn split_budget(&self) -> u32 {
-        self.as_ref().map_or(0, |g| g.settings.split)
+impl<'a> Guide<'a> {
+    /// How many extra branches splitting may make for the camera path.
+    pub(super) fn split_budget(&self) -> u32 {
+        self.0.as_ref().map_or(0, |g| g.settings.split)
     }
 
-    fn mixture(&self, depth: u32, lobe: Option<StarLobe>) -> DirectionMixture<'a> {
+    /// The direction mixture at a vertex on segment `depth` (the guide takes part at its
+    /// first `max_depth` vertices only).
+    pub(super) fn mixture(&self, depth: u32, lobe: Option<StarLobe>) -> DirectionMixture<'a> {
         DirectionMixture {
             lobe,
-            guide: match self {
+            guide: match &self.0 {
                 Some(g) if depth <= g.settings.max_depth => Some((g.table, g.settings.fraction)),
                 _ => None,
             },
-            broad: self.as_ref().map(|g| g.broad),
+            broad: self.0.as_ref().map(|g| g.broad),
         }
     }
 
-    fn nee_sampler(&self, depth: u32, sampler: DistanceSamplerKind) -> DistanceSamplerKind {
-        match self {
+    /// The NEE distance sampler on segment `depth`.
+    pub(super) fn nee_sampler(&self, depth: u32, sampler: DistanceSamplerKind) -> DistanceSamplerKind {
+        match &self.0 {
             Some(g) if depth <= g.product_depth => DistanceSamplerKind::ShadowAwareProduct,
             _ => sampler,
         }
     }
 
-    fn light_ahead(&self, world: &World, path: &PathState, max_depth: u32, splits_left: u32) -> LightAhead {
-        let g = self.as_ref()?;
+    /// The light ahead along this segment, for the guide's roulette (from the third vertex;
+    /// none on the last segment, where the path stops anyway) and its splitting (from the
+    /// second), where the estimate of the pixel is positive.
+    pub(super) fn light_ahead(&self, world: &World, path: &PathState, max_depth: u32, splits_left: u32) -> LightAhead {
+        let g = self.0.as_ref()?;
         let depth = path.depth;
         let wanted = (g.settings.roulette && depth >= 3 && depth < max_depth) || (splits_left > 0 && depth >= 2);
         match g.pixel {
@@ -158,7 +128,10 @@ impl<'a> Hooks<'a> for Option<PathGuide<'a>> {
         }
     }
 
-    fn split(&self, ahead: LightAhead, path: &mut PathState, branches: &mut Branches) {
+    /// Splitting: where the throughput times the light ahead is at least [`SPLIT_AT`] times the
+    /// pixel's, `n` branches of `1/n` of the throughput each (this one and `n − 1` waiting),
+    /// within the camera path's budget.
+    pub(super) fn split(&self, ahead: LightAhead, path: &mut PathState, branches: &mut Branches) {
         if path.depth >= 2
             && branches.left > 0
             && let Some((l, i)) = ahead
@@ -176,7 +149,11 @@ impl<'a> Hooks<'a> for Option<PathGuide<'a>> {
         }
     }
 
-    fn survival(&self, depth: u32, max_depth: u32, throughput: &Throughput, ahead: LightAhead) -> f64 {
+    /// The probability that the path continues past a collision on segment `depth`: 1 before
+    /// the third vertex, 0 on the last segment, else Russian roulette on the throughput (with
+    /// the guide: a floor, and with its roulette at least the light it expects ahead relative
+    /// to the pixel's).
+    pub(super) fn survival(&self, depth: u32, max_depth: u32, throughput: &Throughput, ahead: LightAhead) -> f64 {
         if depth == max_depth {
             return 0.0;
         }
@@ -184,7 +161,7 @@ impl<'a> Hooks<'a> for Option<PathGuide<'a>> {
             return 1.0;
         }
         let thr = throughput.scale();
-        let (ahead, floor) = match (self, ahead) {
+        let (ahead, floor) = match (&self.0, ahead) {
             (Some(g), Some((l, i))) if g.settings.roulette => (thr * l / i, RR_FLOOR_ROULETTE),
             (Some(_), _) => (0.0, RR_FLOOR_GUIDED),
             (None, _) => (0.0, 0.0),
@@ -192,7 +169,9 @@ impl<'a> Hooks<'a> for Option<PathGuide<'a>> {
         thr.max(ahead).max(floor).min(1.0)
     }
 
-    fn collision_share(
+    /// The guided collision on this segment (`fly`: the path draws a collision at all), and
+    /// the ground's light beyond it.
+    pub(super) fn collision_share(
         &self,
         world: &World,
         ps: &PathSpectra,
@@ -201,7 +180,7 @@ impl<'a> Hooks<'a> for Option<PathGuide<'a>> {
         fly: bool,
         splits_left: u32,
     ) -> SegmentGuide {
-        let Some(g) = self else {
+        let Some(g) = &self.0 else {
             return SegmentGuide::none();
         };
         // A guided collision (share a_d, forced inside the segment) or free flight (1 − a_d,
@@ -246,13 +225,15 @@ impl<'a> Hooks<'a> for Option<PathGuide<'a>> {
         }
     }
 
-    fn estimate_pixel(&mut self, world: &World, seg: &Segment, sg: &SegmentGuide) {
+    /// The guide's estimate of the pixel, taken on the camera ray where its roulette or its
+    /// splitting wants it.
+    pub(super) fn estimate_pixel(&mut self, world: &World, seg: &Segment, sg: &SegmentGuide) {
         // The guide's in-scattering integrated along the camera ray where the collision
         // importance has it (`∫ σ_t T J dt`), else one lookup where the ray enters the air (a
         // camera in orbit sits above the table's nodes); plus the ground's light where the ray
         // ends on it. The lookup averages a cell of directions, which for a ray grazing the limb
         // from orbit is far from the ray's own light.
-        if let Some(g) = self
+        if let Some(g) = &mut self.0
             && sg.pixel_wanted
         {
             let along = match &sg.importance {
@@ -263,8 +244,9 @@ impl<'a> Hooks<'a> for Option<PathGuide<'a>> {
         }
     }
 
-    fn nee_selection(&self, world: &World, seg: &Segment) -> LightSelection {
-        match self {
+    /// The light selection of this segment's NEE.
+    pub(super) fn nee_selection(&self, world: &World, seg: &Segment) -> LightSelection {
+        match &self.0 {
             Some(g) if world.lights().len() > 1 => g.table.nee_selection(world, seg.ray.at(seg.iv.t0), seg.ray.dir),
             _ => *world.light_selection(),
         }

@@ -51,7 +51,7 @@ use super::{Layers, MultipleScattering, PathSpectra, Radiance};
 use crate::math::Ray;
 use crate::sampling::Stream;
 use crate::world::World;
-use guided::{Hooks, PathGuide};
+use guided::{Guide, PathGuide};
 use segment::{Draws, Flight, Plan, Segment};
 use state::{Branches, PathState, Tracer};
 
@@ -70,7 +70,7 @@ pub fn multiple_scattering(
         weights_h: std::array::from_fn(|c| ps.k.sigma_t[c][0]),
     };
     // The guide's hooks for this camera path (`None`: the baseline).
-    let mut guide = PathGuide::for_path(world, settings, ps);
+    let mut guide = Guide(PathGuide::for_path(world, settings, ps));
     let mut out = Layers::default();
     escape::lights_seen_directly(world, ps, camera_ray, &mut out);
 
@@ -94,7 +94,7 @@ pub fn multiple_scattering(
 /// finds into `out`; branches it splits into wait in `branches`.
 fn trace(
     tracer: &Tracer,
-    guide: &mut Option<PathGuide>,
+    guide: &mut Guide,
     path: &mut PathState,
     branches: &mut Branches,
     st: &mut Stream,
