@@ -4,9 +4,9 @@
 use super::*;
 use crate::math::quadrature::integrate;
 use crate::sampling::Stream;
-use crate::sampling::testing::{Chi2, sidak_alpha};
 use crate::scene::Scene;
 use crate::spectral::SampledWavelengths;
+use crate::testing::{Chi2, sidak_alpha};
 
 fn scene() -> Scene {
     Scene::load(None, &[])

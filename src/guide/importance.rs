@@ -134,8 +134,8 @@ mod tests {
     use crate::guide::tests::{SMALL, fig8, point};
     use crate::math::DVec3;
     use crate::sampling::Stream;
-    use crate::sampling::testing::{Chi2, sidak_alpha};
     use crate::spectral::SampledWavelengths;
+    use crate::testing::{Chi2, sidak_alpha};
 
     /// The segment-importance sampler (piecewise linear in distance over quadratically spaced
     /// edges) against its own density on three segments at −12°: the zenith from the ground (the

@@ -2,9 +2,9 @@ use super::grid::local_frame;
 use super::*;
 use crate::math::Ray;
 use crate::sampling::Stream;
-use crate::sampling::testing::{Chi2, sidak_alpha};
 use crate::scene::Scene;
 use crate::scene::{LightSection, SceneFile};
+use crate::testing::{Chi2, sidak_alpha};
 use std::path::Path;
 
 /// fig8's scene with the star `star_el`° up.

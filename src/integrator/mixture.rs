@@ -185,8 +185,8 @@ mod tests {
     use crate::integrator::tests::fig8;
     use crate::math::frame::Frame;
     use crate::sampling::Stream;
-    use crate::sampling::testing::{Chi2, sidak_alpha};
     use crate::spectral::SampledWavelengths;
+    use crate::testing::{Chi2, sidak_alpha};
     use std::f64::consts::PI;
 
     /// The star-directed mixture sampler against its claimed density

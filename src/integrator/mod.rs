@@ -8,7 +8,6 @@
 mod auto;
 pub mod emission;
 pub mod mixture;
-pub mod multiple;
 pub mod nee;
 pub mod reference;
 pub mod single;
@@ -117,7 +116,7 @@ pub struct Guided {
     pub fraction: f64,
     /// The guide's share at a medium vertex where the air scatters broadly (Rayleigh), blended
     /// with `fraction` by the broad part of the scattering there
-    /// ([`multiple::BroadAir`]); with `fraction` 0 the guide takes no share anywhere.
+    /// ([`mixture::BroadAir`]); with `fraction` 0 the guide takes no share anywhere.
     pub fraction_broad: f64,
     /// The guide takes part at the first `max_depth` scattering vertices of a path (≥ 1);
     /// deeper ones draw from the phase function (and lobe) alone. A mixture weight
@@ -147,7 +146,7 @@ pub struct Guided {
     /// the throughput alone, as before.
     pub roulette: bool,
     /// Splitting by the guide (the other half of Vorba & Křivánek's ADRRS): at the start of a
-    /// segment after the first vertex, where `s = β L̃(x, ω)/Ĩ ≥ 4` (`multiple::SPLIT_AT`; `Ĩ`
+    /// segment after the first vertex, where `s = β L̃(x, ω)/Ĩ ≥ 4` (`volpath::SPLIT_AT`; `Ĩ`
     /// the roulette's estimate of the pixel), the path goes on as `⌊s/2⌋`
     /// branches, each with `1/n` of its throughput, as long as the camera path has made fewer
     /// than `split` extra branches (0: no splitting; `n` then capped by what is left). A path that carries a
@@ -184,10 +183,10 @@ impl MultipleScattering {
         }
     }
 
-    /// One path-traced estimate (see [`multiple::multiple_scattering`]).
+    /// One path-traced estimate (see [`volpath::multiple_scattering`]).
     #[inline]
     pub fn radiance_of(&self, world: &World, ray: &Ray, ps: &PathSpectra, stream: &mut Stream) -> Radiance {
-        multiple::multiple_scattering(world, self, ray, ps, stream)
+        volpath::multiple_scattering(world, self, ray, ps, stream)
     }
 }
 
@@ -248,7 +247,7 @@ impl Integrator {
                     },
                 }
             }
-            Integrator::Multiple(m) => multiple::multiple_scattering(world, m, ray, ps, stream),
+            Integrator::Multiple(m) => volpath::multiple_scattering(world, m, ray, ps, stream),
         }
     }
 

@@ -169,7 +169,7 @@ mod tests {
     use crate::math::frame::Frame;
     use crate::math::quadrature::integrate;
     use crate::sampling::Stream;
-    use crate::sampling::testing::{Chi2, sidak_alpha};
+    use crate::testing::{Chi2, sidak_alpha};
 
     fn all() -> Vec<PhaseFunction> {
         let mut v = vec![PhaseFunction::Isotropic, PhaseFunction::Rayleigh];

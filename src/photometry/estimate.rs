@@ -203,7 +203,7 @@ pub fn illuminance_sample(scene: &Scene, i: u64) -> [f64; illum::COUNT] {
 
     // The sky: a cosine-weighted direction, pdf cos θ/π; a light seen directly is left to
     // the disk estimate below (the night sky's own light seen unscattered is sky).
-    let dir = frame.to_world(crate::integrator::multiple::cosine_hemisphere(st.uniform2()));
+    let dir = frame.to_world(crate::sampling::warp::sample_cosine_hemisphere(st.uniform2()));
     let l = scene
         .integrator
         .radiance(&scene.world, &Ray::new(origin, dir), &ps, &mut st);

@@ -39,7 +39,7 @@ pub fn sample_tabulated(pmf: &[f64], cdf: &[f64], u: f64) -> (usize, f64) {
 mod tests {
     use super::*;
     use crate::sampling::Stream;
-    use crate::sampling::testing::{Chi2, sidak_alpha};
+    use crate::testing::{Chi2, sidak_alpha};
 
     /// `sample_discrete` picks index `i` with probability `w_i / Σw` and hands on a fresh
     /// uniform number: `x = i + u'` must be distributed with density `w_i / Σw` on `[i, i+1)`.

@@ -31,7 +31,3 @@ impl PixelSampler {
         }
     }
 }
-
-#[cfg(test)]
-/// The test kit's chi-square helper, under the name the samplers' unit tests use.
-pub use crate::testing::chi2 as testing;

@@ -138,7 +138,7 @@ mod tests {
     /// and past the Sobol dimensions — are uniform on the unit square.
     #[test]
     fn pixel_streams_are_uniform() {
-        use crate::sampling::testing::{Chi2, sidak_alpha};
+        use crate::testing::{Chi2, sidak_alpha};
         // Within a block, across neighbouring blocks (also the same coordinate of two blocks:
         // blocks scrambled alike would put these on the diagonal), and past the Sobol dimensions.
         let pairs = [

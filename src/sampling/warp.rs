@@ -103,7 +103,7 @@ impl Cone {
 mod tests {
     use super::*;
     use crate::sampling::Stream;
-    use crate::sampling::testing::{Chi2, sidak_alpha};
+    use crate::testing::{Chi2, sidak_alpha};
 
     #[test]
     fn cone_round_trips_at_sun_size() {

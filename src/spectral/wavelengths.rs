@@ -95,7 +95,7 @@ mod tests {
     use super::*;
     use crate::math::quadrature::integrate;
     use crate::sampling::Stream;
-    use crate::sampling::testing::{Chi2, sidak_alpha};
+    use crate::testing::{Chi2, sidak_alpha};
 
     #[test]
     fn visible_pdf_is_normalised_and_inverts() {

@@ -239,8 +239,8 @@ impl World {
 mod tests {
     use super::*;
     use crate::sampling::Stream;
-    use crate::sampling::testing::{Chi2, sidak_alpha};
     use crate::scene::Scene;
+    use crate::testing::{Chi2, sidak_alpha};
 
     fn three_lights() -> World {
         let s = Scene::from_str(

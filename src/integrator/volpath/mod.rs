@@ -45,7 +45,7 @@ pub mod medium;
 pub mod segment;
 pub mod state;
 
-pub use guided::{RR_FLOOR_GUIDED, RR_FLOOR_ROULETTE, SPLIT_AT};
+pub use guided::SPLIT_AT;
 
 use super::{Layers, MultipleScattering, PathSpectra, Radiance};
 use crate::math::Ray;
