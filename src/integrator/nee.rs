@@ -125,9 +125,10 @@ pub fn segment_nee(
         }
     }
     let t_light = tau_light.exp_neg();
-    let f = ds.tau.exp_neg() * t_light * scatter * ps.irradiance[li];
+    let t_camera = ds.tau.exp_neg();
+    let f = t_camera * t_light * scatter * ps.irradiance[li];
     let omega_sr = light.solid_angle();
-    let escape_pre = SampledSpectrum::from_fn(|k| omega_sr * ds.sigma_t[k] * (-ds.tau[k]).exp());
+    let escape_pre = SampledSpectrum::from_fn(|k| omega_sr * ds.sigma_t[k] * t_camera[k]);
     let p_phase = SampledSpectrum::from_fn(|k| if sigma_s[k] > 0.0 { scatter[k] / sigma_s[k] } else { 0.0 });
     debug_assert!(
         f.is_finite() && ds.pdf.is_finite(),

@@ -26,11 +26,11 @@ pub fn scatter(
     let tau_full = seg.tau_full.expect("computed with the columns");
     let (ray, iv) = (seg.ray, seg.iv);
     let t = iv.t0 + s;
-    let tau = Atmosphere::tau_from_columns(&col, &ps.k);
+    let transmittance = Atmosphere::tau_from_columns(&col, &ps.k).exp_neg();
     let x = ray.at(t);
     let d = atm.densities(x.length());
     let (sigma_s, sigma_t) = Atmosphere::sigma_from_densities(&d, &ps.k);
-    let p_ff = plan.collision.collision_density(t, sigma_t * tau.exp_neg(), tau_full);
+    let p_ff = plan.collision.collision_density(t, sigma_t * transmittance, tau_full);
     if sigma_s[0] <= 0.0 || p_ff[0] <= 0.0 {
         return ControlFlow::Break(());
     }
@@ -60,7 +60,7 @@ pub fn scatter(
     let p_dir = plan.mixture.density(world, x, dir, shares, p_dir, sigma_s);
     let p = p_ff * p_dir;
     let th = &mut path.throughput;
-    th.beta = th.beta * tau.exp_neg() * f / p[0];
+    th.beta = th.beta * transmittance * f / p[0];
     th.r = th.r * p / p[0];
     path.prev = Some(PhaseVertex {
         ray,
