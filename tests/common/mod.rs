@@ -18,7 +18,6 @@ pub fn stderr(o: &Output) -> String {
 }
 
 /// The names of the entries of `dir` (hidden ones included), sorted.
-#[allow(dead_code)]
 pub fn files_in(dir: &std::path::Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
@@ -29,7 +28,6 @@ pub fn files_in(dir: &std::path::Path) -> Vec<String> {
 }
 
 /// Starts the `dusk` binary with `args`, its output piped.
-#[allow(dead_code)]
 pub fn spawn(args: &[&str]) -> Child {
     Command::new(env!("CARGO_BIN_EXE_dusk"))
         .args(args)
@@ -40,7 +38,6 @@ pub fn spawn(args: &[&str]) -> Child {
 }
 
 /// Sends `signal` (a name: `SIGINT`, `HUP`, …) to `child`.
-#[allow(dead_code)]
 pub fn kill(child: &Child, signal: &str) {
     let ok = Command::new("kill")
         .args([&format!("-{signal}"), &child.id().to_string()])
@@ -52,7 +49,6 @@ pub fn kill(child: &Child, signal: &str) {
 
 /// Starts a render of fig5 at `width × height` far too long to finish (2²⁴ spp) into `out`:
 /// for signals sent while it runs.
-#[allow(dead_code)]
 pub fn endless_render(width: u32, height: u32, out: &std::path::Path) -> Child {
     let (w, h) = (width.to_string(), height.to_string());
     spawn(&[
@@ -71,7 +67,6 @@ pub fn endless_render(width: u32, height: u32, out: &std::path::Path) -> Child {
 
 /// Renders fig5 at `width × height` with `spp` into `out` (with `extra` flags) and checks that
 /// it succeeded.
-#[allow(dead_code)]
 pub fn render_fig5(out: &std::path::Path, (width, height): (u32, u32), spp: u32, extra: &[&str]) {
     let (w, h, n) = (width.to_string(), height.to_string(), spp.to_string());
     let mut args = vec!["render", "scenes/fig5.toml", "--width", &w, "--height", &h, "--spp", &n];
