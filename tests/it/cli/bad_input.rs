@@ -2,14 +2,8 @@
 //! 2, one line on stderr naming the dotted key and the value, nothing on stdout, and (for
 //! `render`) no image written.
 
-use std::process::{Command, Output};
-
-fn dusk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dusk"))
-        .args(args)
-        .output()
-        .expect("run dusk")
-}
+use crate::common::dusk;
+use std::process::Output;
 
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()

@@ -1,14 +1,7 @@
 //! The study commands on a tiny scene: files, CSV columns, summary keys, and MAE falling with spp.
 
+use crate::common::dusk;
 use dusk::film::exr_io::read_exr_channels;
-use std::process::Command;
-
-fn dusk(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_dusk"))
-        .args(args)
-        .output()
-        .expect("run dusk")
-}
 
 #[test]
 fn converge_writes_csv_plots_and_summary_and_errors_fall() {
